@@ -1,0 +1,15 @@
+//! aqmaps plans and simulates the daily flight of an air-quality drone.
+//!
+//! Data flows one way: a [`source::DataSource`] loads a day into a
+//! [`world::World`]; [`plan::plan`] computes a [`flight::Flight`] (pure
+//! computation, no I/O); [`check`] verifies it independently; [`report`]
+//! renders the move log and the GeoJSON map into bytes, which the binary
+//! writes. See ARCHITECTURE.md for the map of the code.
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod geometry;
+pub mod source;
+pub mod world;
+
+pub use error::{Error, ExitCode};

@@ -1,0 +1,56 @@
+//! A directory with the web server's layout (for example `../shared/webserver`).
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+use super::{DataSource, MAX_FILE_BYTES};
+use crate::error::Error;
+
+/// Reads files from a directory laid out like the web server.
+#[derive(Clone, Debug)]
+pub struct DirSource {
+    root: PathBuf,
+}
+
+impl DirSource {
+    /// A source rooted at `root`; fails if it is not a directory.
+    pub fn new(root: &Path) -> Result<DirSource, Error> {
+        if !root.is_dir() {
+            return Err(Error::Fetch {
+                location: root.display().to_string(),
+                reason: "not a directory".into(),
+            });
+        }
+        Ok(DirSource { root: root.to_path_buf() })
+    }
+
+    fn resolve(&self, path: &str) -> PathBuf {
+        let mut full = self.root.clone();
+        full.extend(path.split('/').filter(|s| !s.is_empty() && *s != "." && *s != ".."));
+        full
+    }
+}
+
+impl DataSource for DirSource {
+    fn locate(&self, path: &str) -> String {
+        self.resolve(path).display().to_string()
+    }
+
+    fn fetch(&self, path: &str) -> Result<Vec<u8>, Error> {
+        let full = self.resolve(path);
+        let fail = |reason: String| Error::Fetch { location: full.display().to_string(), reason };
+        let file = std::fs::File::open(&full).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::NotFound {
+                fail("no such file".into())
+            } else {
+                fail(e.to_string())
+            }
+        })?;
+        let mut bytes = Vec::new();
+        file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| fail(e.to_string()))?;
+        if bytes.len() as u64 > MAX_FILE_BYTES {
+            return Err(fail(format!("larger than the {MAX_FILE_BYTES}-byte limit")));
+        }
+        Ok(bytes)
+    }
+}

@@ -1,0 +1,124 @@
+//! Where a day's data comes from: the web server, a directory with the same
+//! layout, or the built-in sample world, behind one [`DataSource`] trait.
+//!
+//! A source only fetches bytes by their path in the server layout
+//! (`maps/YYYY/MM/DD/air-quality-data.json`, `words/A/B/C/details.json`,
+//! `buildings/no-fly-zones.geojson`); [`load_day`] parses them (see `wire`)
+//! and validates them into a [`World`]. This module does not plan or write
+//! anything.
+
+mod dir;
+mod http;
+pub mod sample;
+mod wire;
+
+pub use dir::DirSource;
+pub use http::HttpSource;
+pub use sample::SampleSource;
+
+use chrono::{Datelike, NaiveDate};
+
+use crate::error::Error;
+use crate::world::{World, SENSORS_PER_DAY};
+
+/// The most bytes any one input file may have; larger files are refused
+/// rather than read into memory.
+pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
+
+/// The most sensors a day may list.
+pub const MAX_SENSORS: usize = 1000;
+
+/// Something that serves files in the web server's layout.
+pub trait DataSource: Sync {
+    /// The URL or path a relative path resolves to, for messages.
+    fn locate(&self, path: &str) -> String;
+    /// The bytes of the file at `path` (relative, `/`-separated).
+    fn fetch(&self, path: &str) -> Result<Vec<u8>, Error>;
+}
+
+/// The relative path of a day's air-quality file.
+pub fn maps_path(date: NaiveDate) -> String {
+    format!("maps/{:04}/{:02}/{:02}/air-quality-data.json", date.year(), date.month(), date.day())
+}
+
+/// The relative path of a What3Words details file.
+pub fn words_path(location: &str) -> String {
+    format!("words/{}/details.json", location.replace('.', "/"))
+}
+
+/// The relative path of the no-fly zones file.
+pub const ZONES_PATH: &str = "buildings/no-fly-zones.geojson";
+
+/// A loaded day and what was noticed while loading it.
+#[derive(Debug)]
+pub struct Day {
+    /// The validated world.
+    pub world: World,
+    /// Things worth telling the user that do not stop the job (for example
+    /// a sensor outside the confinement area, or an unusual record count).
+    pub notes: Vec<String>,
+}
+
+/// Fetches, parses and validates one day from `source`.
+pub fn load_day(source: &dyn DataSource, date: NaiveDate) -> Result<Day, Error> {
+    let zones = load_zones(source)?;
+    let path = maps_path(date);
+    let bytes = source.fetch(&path)?;
+    let records = wire::parse_air_quality(&bytes)
+        .map_err(|reason| Error::BadData { location: source.locate(&path), reason })?;
+    let mut notes = Vec::new();
+    if records.is_empty() {
+        return Err(Error::BadData {
+            location: source.locate(&path),
+            reason: "the day lists no sensors".into(),
+        });
+    }
+    if records.len() > MAX_SENSORS {
+        return Err(Error::BadData {
+            location: source.locate(&path),
+            reason: format!("{} sensors listed; at most {MAX_SENSORS} are supported", records.len()),
+        });
+    }
+    if records.len() != SENSORS_PER_DAY {
+        notes.push(format!(
+            "{}: {} sensors listed (a normal day has {SENSORS_PER_DAY})",
+            source.locate(&path),
+            records.len()
+        ));
+    }
+    let mut sensors = Vec::with_capacity(records.len());
+    for record in records {
+        let wpath = words_path(&record.location);
+        let bytes = source.fetch(&wpath)?;
+        let position = wire::parse_details(&bytes)
+            .map_err(|reason| Error::BadData { location: source.locate(&wpath), reason })?;
+        let sensor = record.into_sensor(position);
+        if !crate::world::CONFINEMENT.contains_strictly(sensor.position) {
+            notes.push(format!(
+                "sensor {} at ({}, {}) is outside the confinement area",
+                sensor.location, sensor.position.y, sensor.position.x
+            ));
+        }
+        sensors.push(sensor);
+    }
+    let world = World::new(sensors, zones, crate::world::CONFINEMENT)
+        .map_err(|e| Error::BadData { location: source.locate(&path), reason: e.to_string() })?;
+    Ok(Day { world, notes })
+}
+
+/// Fetches and parses the no-fly zones.
+pub fn load_zones(source: &dyn DataSource) -> Result<Vec<crate::world::NoFlyZone>, Error> {
+    let bytes = source.fetch(ZONES_PATH)?;
+    wire::parse_zones(&bytes)
+        .map_err(|reason| Error::BadData { location: source.locate(ZONES_PATH), reason })
+}
+
+/// Checks that a What3Words address has three non-empty words made of
+/// characters that are safe in a path.
+pub fn valid_location(location: &str) -> bool {
+    let words: Vec<&str> = location.split('.').collect();
+    words.len() == 3
+        && words.iter().all(|w| {
+            !w.is_empty() && w.chars().all(|c| c.is_alphanumeric() || c == '-' || c == '_')
+        })
+}
