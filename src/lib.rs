@@ -8,7 +8,9 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod flight;
 pub mod geometry;
+pub mod report;
 pub mod source;
 pub mod world;
 

@@ -103,8 +103,9 @@ pub enum Marker {
 impl Marker {
     /// The `#rrggbb` colour.
     pub fn colour(self) -> &'static str {
-        const BANDS: [&str; 8] =
-            ["#00ff00", "#40ff00", "#80ff00", "#c0ff00", "#ffc000", "#ff8000", "#ff4000", "#ff0000"];
+        const BANDS: [&str; 8] = [
+            "#00ff00", "#40ff00", "#80ff00", "#c0ff00", "#ffc000", "#ff8000", "#ff4000", "#ff0000",
+        ];
         match self {
             Marker::Band(n) => BANDS[usize::from(n.min(7))],
             Marker::LowBattery | Marker::NoReading => "#000000",

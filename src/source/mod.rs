@@ -76,7 +76,10 @@ pub fn load_day(source: &dyn DataSource, date: NaiveDate) -> Result<Day, Error> 
     if records.len() > MAX_SENSORS {
         return Err(Error::BadData {
             location: source.locate(&path),
-            reason: format!("{} sensors listed; at most {MAX_SENSORS} are supported", records.len()),
+            reason: format!(
+                "{} sensors listed; at most {MAX_SENSORS} are supported",
+                records.len()
+            ),
         });
     }
     if records.len() != SENSORS_PER_DAY {

@@ -180,10 +180,15 @@ impl SampleSource {
             .iter()
             .map(|s| {
                 let low = rng.gen_bool(0.1);
-                let battery = if low { rng.gen_range(0.0..10.0) } else { rng.gen_range(10.0..100.0) };
+                let battery =
+                    if low { rng.gen_range(0.0..10.0) } else { rng.gen_range(10.0..100.0) };
                 let battery = (battery * 1e5_f64).round() / 1e5;
                 let reading = if low {
-                    if rng.gen_bool(0.5) { "null".to_string() } else { "NaN".to_string() }
+                    if rng.gen_bool(0.5) {
+                        "null".to_string()
+                    } else {
+                        "NaN".to_string()
+                    }
                 } else {
                     format!("{:.2}", rng.gen_range(0.0..255.99))
                 };
@@ -255,7 +260,8 @@ impl SampleSource {
             ["maps", y, m, d, "air-quality-data.json"]
                 if y.len() == 4 && m.len() == 2 && d.len() == 2 =>
             {
-                let date = NaiveDate::from_ymd_opt(y.parse().ok()?, m.parse().ok()?, d.parse().ok()?)?;
+                let date =
+                    NaiveDate::from_ymd_opt(y.parse().ok()?, m.parse().ok()?, d.parse().ok()?)?;
                 Self::has_day(date).then(|| self.day_json(date))
             }
             ["words", a, b, c, "details.json"] => {
@@ -309,7 +315,10 @@ mod tests {
     fn generation_is_deterministic() {
         let a = SampleSource::new();
         let b = SampleSource::new();
-        assert_eq!(a.file("maps/2021/06/15/air-quality-data.json"), b.file("maps/2021/06/15/air-quality-data.json"));
+        assert_eq!(
+            a.file("maps/2021/06/15/air-quality-data.json"),
+            b.file("maps/2021/06/15/air-quality-data.json")
+        );
         assert!(a.file("maps/2022/01/01/air-quality-data.json").is_none());
         assert!(a.file("words/no/such/name/details.json").is_none());
     }

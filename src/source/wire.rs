@@ -107,7 +107,10 @@ pub fn parse_zones(bytes: &[u8]) -> Result<Vec<NoFlyZone>, String> {
             geojson::Value::Polygon(rings) => vec![rings.clone()],
             geojson::Value::MultiPolygon(polys) => polys.clone(),
             other => {
-                return Err(format!("feature {i} ({name}) is a {}, not a Polygon", other.type_name()))
+                return Err(format!(
+                    "feature {i} ({name}) is a {}, not a Polygon",
+                    other.type_name()
+                ))
             }
         };
         for rings in polygons {
@@ -121,11 +124,14 @@ pub fn parse_zones(bytes: &[u8]) -> Result<Vec<NoFlyZone>, String> {
             let mut points = Vec::with_capacity(ring.len());
             for pos in ring {
                 if pos.len() < 2 {
-                    return Err(format!("feature {i} ({name}): a position has fewer than 2 numbers"));
+                    return Err(format!(
+                        "feature {i} ({name}): a position has fewer than 2 numbers"
+                    ));
                 }
                 points.push(Point::new(pos[0], pos[1]));
             }
-            let polygon = Polygon::new(&points).map_err(|e| format!("feature {i} ({name}): {e}"))?;
+            let polygon =
+                Polygon::new(&points).map_err(|e| format!("feature {i} ({name}): {e}"))?;
             zones.push(NoFlyZone { name: name.clone(), polygon });
         }
     }
@@ -143,7 +149,8 @@ mod tests {
             {"location":"g.h.i","battery":5,"reading":null},
             {"location":"j.k.l","battery":15,"reading":3}]"#;
         let recs = parse_air_quality(json).unwrap();
-        let s: Vec<Sensor> = recs.into_iter().map(|r| r.into_sensor(Point::new(0.0, 0.0))).collect();
+        let s: Vec<Sensor> =
+            recs.into_iter().map(|r| r.into_sensor(Point::new(0.0, 0.0))).collect();
         assert_eq!(s[0].reading, Reading::Value(12.5));
         assert_eq!(s[1].reading, Reading::Missing("null".into()));
         assert_eq!(s[2].reading, Reading::Missing("null".into()));
