@@ -1,0 +1,188 @@
+//! Beam search over whole flights: from the start, read the sensors in a
+//! given order and come back, one legal 0.0003 move at a time.
+//!
+//! Each layer holds the best `width` partial flights after `k` moves,
+//! ranked by an estimate of the moves still needed (obstacle-avoiding
+//! distances from `graph`). Every candidate move is checked exactly against
+//! the confinement area and the zones before it is kept, so a result can
+//! only contain legal moves; a sensor is read as soon as the drone is in
+//! range of it (reading early never hurts), and the flight ends as soon as
+//! the last sensor is read and the drone is within return range. Positions
+//! within a small cell are merged so the beam stays diverse. Where in each
+//! read disk to read is thereby chosen jointly with the next legs.
+
+use std::collections::HashSet;
+
+use super::graph::Geodesic;
+use crate::flight::{in_read_range, in_return_range, Heading};
+use crate::geometry::Point;
+use crate::world::{World, MAX_MOVES, MOVE_LENGTH, READ_RANGE, RETURN_RANGE};
+
+/// One move of a found flight: heading and the sensor read after it.
+pub type Step = (Heading, Option<usize>);
+
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    pos: Point,
+    /// Index into the order of the next sensor to read.
+    next: u16,
+    parent: u32,
+    heading: u8,
+    read: bool,
+}
+
+/// Settings for one beam search.
+#[derive(Clone, Copy, Debug)]
+pub struct BeamConfig {
+    /// Partial flights kept per layer.
+    pub width: usize,
+    /// Side of the de-duplication cell, in degrees.
+    pub cell: f64,
+    /// Give up after this many moves.
+    pub max_moves: usize,
+}
+
+/// Estimates used to rank partial flights.
+pub struct Estimates<'a> {
+    world: &'a World,
+    graph: &'a Geodesic,
+    order: &'a [usize],
+    /// `suffix[k]`: estimated moves from reading `order[k]` to the end.
+    suffix: Vec<f64>,
+    /// Target index in `graph` of the start.
+    start_target: usize,
+}
+
+impl<'a> Estimates<'a> {
+    /// Prepares estimates for reading `order` (sensor indices, which are
+    /// also target indices of `graph`; the start is target `start_target`).
+    pub fn new(
+        world: &'a World,
+        graph: &'a Geodesic,
+        order: &'a [usize],
+        start_target: usize,
+    ) -> Estimates<'a> {
+        let m = order.len();
+        let mut suffix = vec![0.0; m + 1];
+        if m > 0 {
+            suffix[m - 1] = ret_estimate(graph.between(order[m - 1], start_target));
+            for k in (0..m - 1).rev() {
+                suffix[k] = leg_estimate(graph.between(order[k], order[k + 1])) + suffix[k + 1];
+            }
+        }
+        Estimates { world, graph, order, suffix, start_target }
+    }
+
+    fn h(&self, pos: Point, next: usize) -> f64 {
+        let zones = self.world.zones();
+        if next < self.order.len() {
+            let d = self.graph.to_target(zones, pos, self.order[next]);
+            let x = (d - READ_RANGE) / MOVE_LENGTH;
+            x.max(1.0) + 0.05 * x.max(0.0) + self.suffix[next]
+        } else {
+            let d = self.graph.to_target(zones, pos, self.start_target);
+            ((d - RETURN_RANGE) / MOVE_LENGTH).max(0.0) * 1.05
+        }
+    }
+}
+
+/// Estimated moves between reading one sensor and reading the next.
+pub fn leg_estimate(d: f64) -> f64 {
+    ((d - 2.0 * READ_RANGE) / MOVE_LENGTH).max(1.0)
+}
+
+/// Estimated moves from reading the last sensor to being back.
+pub fn ret_estimate(d: f64) -> f64 {
+    ((d - READ_RANGE - RETURN_RANGE) / MOVE_LENGTH).max(0.0)
+}
+
+/// Searches for the shortest flight reading `est.order` in that order and
+/// returning to `start`. Returns the steps, or `None` if the beam died or
+/// ran out of moves.
+pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Step>> {
+    let order = est.order;
+    let m = order.len();
+    let sensors = est.world.sensors();
+    let max_moves = cfg.max_moves.min(MAX_MOVES);
+    let mut layers: Vec<Vec<Node>> = vec![vec![Node {
+        pos: start,
+        next: 0,
+        parent: u32::MAX,
+        heading: 0,
+        read: false,
+    }]];
+    let mut cands: Vec<(f64, Node)> = Vec::with_capacity(cfg.width * 36);
+    let mut seen: HashSet<(u16, i64, i64)> = HashSet::with_capacity(cfg.width * 2);
+    let inv_cell = 1.0 / cfg.cell;
+    for _depth in 0..max_moves {
+        let layer = layers.last().unwrap();
+        cands.clear();
+        for (pi, node) in layer.iter().enumerate() {
+            for h in Heading::ALL {
+                let to = h.apply(node.pos);
+                if !est.world.move_is_legal(node.pos, to) {
+                    continue;
+                }
+                let mut next = usize::from(node.next);
+                let mut read = false;
+                if next < m && in_read_range(to, sensors[order[next]].position) {
+                    next += 1;
+                    read = true;
+                }
+                let child = Node {
+                    pos: to,
+                    next: next as u16,
+                    parent: pi as u32,
+                    heading: h.index() as u8,
+                    read,
+                };
+                if next == m && in_return_range(to, start) {
+                    layers.push(vec![child]);
+                    return Some(backtrack(&layers, order));
+                }
+                cands.push((est.h(to, next), child));
+            }
+        }
+        if cands.is_empty() {
+            return None;
+        }
+        let keep = (cfg.width * 4).min(cands.len());
+        if keep < cands.len() {
+            cands.select_nth_unstable_by(keep - 1, |a, b| a.0.total_cmp(&b.0));
+            cands.truncate(keep);
+        }
+        cands.sort_by(|a, b| {
+            a.0.total_cmp(&b.0)
+                .then(a.1.parent.cmp(&b.1.parent))
+                .then(a.1.heading.cmp(&b.1.heading))
+        });
+        seen.clear();
+        let mut new_layer = Vec::with_capacity(cfg.width);
+        for (_, c) in &cands {
+            let key = (c.next, (c.pos.x * inv_cell).floor() as i64, (c.pos.y * inv_cell).floor() as i64);
+            if seen.insert(key) {
+                new_layer.push(*c);
+                if new_layer.len() == cfg.width {
+                    break;
+                }
+            }
+        }
+        layers.push(new_layer);
+    }
+    None
+}
+
+fn backtrack(layers: &[Vec<Node>], order: &[usize]) -> Vec<Step> {
+    let mut steps = Vec::with_capacity(layers.len());
+    let mut depth = layers.len() - 1;
+    let mut idx = 0usize;
+    while depth > 0 {
+        let node = layers[depth][idx];
+        let read = node.read.then(|| order[usize::from(node.next) - 1]);
+        steps.push((Heading::ALL[usize::from(node.heading)], read));
+        idx = node.parent as usize;
+        depth -= 1;
+    }
+    steps.reverse();
+    steps
+}

@@ -1,0 +1,249 @@
+//! A proven lower bound on the number of moves of any legal flight that
+//! reads every sensor of a world and returns.
+//!
+//! # The argument
+//!
+//! Let `L = 0.0003` (move length), `r = 0.0002` (read range) and
+//! `ρ = 0.0003` (return range). Take any legal flight. It reads the sensors
+//! in some order `a₁ … aₘ` at positions `p₁ … pₘ`, strictly within `r` of
+//! the sensor read, after moves `t₁ < … < tₘ` (one read per move, and at
+//! least one move before the first read), and ends at `e`, strictly within
+//! `ρ` of the start `s`.
+//!
+//! 1. The path between `pᵢ` and `pᵢ₊₁` is made of `tᵢ₊₁ − tᵢ ≥ 1` moves and
+//!    is at least as long as the obstacle-avoiding distance `G(pᵢ, pᵢ₊₁)`,
+//!    which is at least the straight distance.
+//! 2. If the closed disk of radius `r` around `a` touches no zone, the
+//!    segment `a → p` for any `p` in it is free, so `G(a, p) < r`, and by the
+//!    triangle inequality for `G`, `G(pᵢ, pᵢ₊₁) > G(aᵢ, aᵢ₊₁) − 2r`. If the
+//!    disk does touch a zone (near a building part of the disk can be out of
+//!    straight sight of the sensor), only the straight distance is used:
+//!    `|pᵢ − pᵢ₊₁| > |aᵢ − aᵢ₊₁| − 2r`, which needs no visibility.
+//! 3. So that leg has at least `max(1, ⌈(D − 2r)/L⌉)` moves, with `D` the
+//!    distance of step 2. Likewise the first leg (from `s` itself) has at
+//!    least `max(1, ⌈(D − r)/L⌉)` moves and the way back at least
+//!    `max(0, ⌈(D − r − ρ)/L⌉)`; as `ρ = L`, the first is exactly one more
+//!    than the second, so the cost is symmetric plus a constant 1.
+//! 4. `G` is computed on a visibility graph of the exact zone corners in
+//!    which a segment counts as blocked only if it provably passes through a
+//!    zone's interior; this can only make `G` smaller, so every `D` is a
+//!    lower bound of the true distance.
+//! 5. The flight's moves are at least the sum over its tour of these
+//!    integer costs, hence at least the cheapest such tour, and at least any
+//!    lower bound of that: the Held–Karp 1-tree bound (subgradient
+//!    optimisation) is one. Costs are integers, so its ceiling is too.
+//!
+//! The bound is tested against every flight the planner produces and
+//! against a brute-force optimum on tiny worlds.
+
+use super::graph::{Geodesic, Kind};
+use crate::geometry::{point_segment_dist, Point};
+use crate::world::{World, MOVE_LENGTH, READ_RANGE, RETURN_RANGE};
+
+/// Integer leg costs of the relaxation: `cost[i][j]` for nodes where node 0
+/// is the start and node `k + 1` is sensor `k`. Costs at node 0 are the
+/// "way back" costs; add 1 to any tour cost (see step 3).
+pub fn leg_costs(world: &World, start: Point) -> Vec<Vec<u32>> {
+    let n = world.sensors().len();
+    let mut targets: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
+    targets.push(start);
+    let geo = Geodesic::new(Kind::Bound, world.zones(), world.area(), &targets);
+    let disk_clear = |p: Point, radius: f64| {
+        world.zones().iter().all(|z| {
+            !z.polygon.contains_closed(p)
+                // A small margin for the rounding of the float distance.
+                && z.polygon.edges().all(|(a, b)| point_segment_dist(p, a, b) > radius * (1.0 + 1e-9) + 1e-12)
+        })
+    };
+    let clear: Vec<bool> = targets
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| disk_clear(p, if i == n { RETURN_RANGE } else { READ_RANGE }))
+        .collect();
+    let dist = |a: usize, b: usize| {
+        if clear[a] && clear[b] {
+            geo.between(a, b).max(targets[a].dist(targets[b]))
+        } else {
+            targets[a].dist(targets[b])
+        }
+    };
+    // Round the quotient down a hair before the ceiling so that float error
+    // can only lower the bound.
+    let moves = |len: f64| -> u32 {
+        if len <= 0.0 {
+            0
+        } else {
+            (len / MOVE_LENGTH * (1.0 - 1e-12) - 1e-9).ceil().max(0.0) as u32
+        }
+    };
+    let node_target = |i: usize| if i == 0 { n } else { i - 1 };
+    let mut cost = vec![vec![0u32; n + 1]; n + 1];
+    for i in 0..=n {
+        for j in 0..=n {
+            if i == j {
+                continue;
+            }
+            let d = dist(node_target(i), node_target(j));
+            cost[i][j] = if i == 0 || j == 0 {
+                moves(d - READ_RANGE - RETURN_RANGE)
+            } else {
+                moves(d - 2.0 * READ_RANGE).max(1)
+            };
+        }
+    }
+    cost
+}
+
+/// The Held–Karp 1-tree bound (node 0 special) on the cheapest tour of a
+/// symmetric cost matrix, improved by subgradient optimisation.
+pub fn held_karp(cost: &[Vec<u32>]) -> f64 {
+    let n = cost.len();
+    if n <= 1 {
+        return 0.0;
+    }
+    if n == 2 {
+        return 2.0 * f64::from(cost[0][1]);
+    }
+    let mut pi = vec![0.0f64; n];
+    let mut best = f64::NEG_INFINITY;
+    let mut step = 1.0;
+    let mut stall = 0;
+    let mut degree = vec![0i32; n];
+    for _ in 0..3000 {
+        let value = one_tree(cost, &pi, &mut degree);
+        if value > best + 1e-9 {
+            best = value;
+            stall = 0;
+        } else {
+            stall += 1;
+            if stall >= 20 {
+                step *= 0.7;
+                stall = 0;
+            }
+        }
+        let norm: i32 = degree.iter().map(|d| (d - 2) * (d - 2)).sum();
+        if norm == 0 || step < 1e-4 {
+            break;
+        }
+        for i in 0..n {
+            pi[i] += step * f64::from(degree[i] - 2);
+        }
+    }
+    best
+}
+
+/// The weight of a minimum 1-tree under penalties `pi`, minus `2 Σ pi`;
+/// fills `degree`.
+fn one_tree(cost: &[Vec<u32>], pi: &[f64], degree: &mut [i32]) -> f64 {
+    let n = cost.len();
+    let w = |i: usize, j: usize| f64::from(cost[i][j]) + pi[i] + pi[j];
+    degree.iter_mut().for_each(|d| *d = 0);
+    // Prim's algorithm on nodes 1..n.
+    let mut in_tree = vec![false; n];
+    let mut key = vec![f64::INFINITY; n];
+    let mut parent = vec![usize::MAX; n];
+    key[1] = 0.0;
+    let mut total = 0.0;
+    for _ in 1..n {
+        let mut u = usize::MAX;
+        for v in 1..n {
+            if !in_tree[v] && (u == usize::MAX || key[v] < key[u]) {
+                u = v;
+            }
+        }
+        in_tree[u] = true;
+        if parent[u] != usize::MAX {
+            total += key[u];
+            degree[u] += 1;
+            degree[parent[u]] += 1;
+        }
+        for v in 1..n {
+            if !in_tree[v] {
+                let c = w(u, v);
+                if c < key[v] {
+                    key[v] = c;
+                    parent[v] = u;
+                }
+            }
+        }
+    }
+    // The two cheapest edges at node 0.
+    let mut e: Vec<(f64, usize)> = (1..n).map(|v| (w(0, v), v)).collect();
+    e.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for &(c, v) in e.iter().take(2) {
+        total += c;
+        degree[0] += 1;
+        degree[v] += 1;
+    }
+    total - 2.0 * pi.iter().sum::<f64>()
+}
+
+/// The lower bound on the moves of a flight reading every sensor of `world`
+/// from `start` (see the module docs for the argument).
+pub fn lower_bound(world: &World, start: Point) -> usize {
+    let cost = leg_costs(world, start);
+    let hk = held_karp(&cost);
+    // Costs are integers: the cheapest tour is at least the ceiling.
+    (hk - 1e-6).ceil().max(0.0) as usize + 1
+}
+
+/// The cheapest tour of the relaxation by brute force (tiny worlds only;
+/// used by the tests to check `held_karp`).
+pub fn brute_force_tour(cost: &[Vec<u32>]) -> u32 {
+    let n = cost.len();
+    let mut rest: Vec<usize> = (1..n).collect();
+    let mut best = u32::MAX;
+    permute(&mut rest, 0, &mut |p| {
+        let mut c = 0;
+        let mut prev = 0;
+        for &x in p.iter() {
+            c += cost[prev][x];
+            prev = x;
+        }
+        c += cost[prev][0];
+        best = best.min(c);
+    });
+    best
+}
+
+fn permute(v: &mut Vec<usize>, k: usize, f: &mut impl FnMut(&[usize])) {
+    if k == v.len() {
+        f(v);
+        return;
+    }
+    for i in k..v.len() {
+        v.swap(k, i);
+        permute(v, k + 1, f);
+        v.swap(k, i);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn held_karp_never_exceeds_the_optimum() {
+        // Random small symmetric integer matrices.
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 33) % 20) as u32 + 1
+        };
+        for n in 3..=8 {
+            for _ in 0..20 {
+                let mut c = vec![vec![0u32; n]; n];
+                for i in 0..n {
+                    for j in (i + 1)..n {
+                        let v = next();
+                        c[i][j] = v;
+                        c[j][i] = v;
+                    }
+                }
+                let hk = held_karp(&c);
+                let opt = brute_force_tour(&c);
+                assert!(hk <= f64::from(opt) + 1e-6, "n={n}: hk {hk} > opt {opt}");
+            }
+        }
+    }
+}

@@ -1,0 +1,233 @@
+//! Obstacle-avoiding distances: shortest paths on a visibility graph of the
+//! no-fly zones' corners.
+//!
+//! Two graphs are built from the same code. The *planning* graph uses corners
+//! pushed slightly outwards, and a segment is usable only if it touches no
+//! zone, so its distances are achievable by a real path. The *bound* graph
+//! uses the exact corners and calls a segment blocked only when it provably
+//! enters a zone's interior (a proper edge crossing, or a midpoint strictly
+//! inside), so its distances never exceed the true obstacle-avoiding
+//! distance (see `bound`).
+
+use crate::geometry::{segments_cross_properly, Point, Rect};
+use crate::world::NoFlyZone;
+
+/// How far planning corners are pushed out from the zone's corners.
+const INFLATE: f64 = 2e-5;
+
+/// Which visibility rule and which corners a [`Geodesic`] uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// Achievable paths: inflated corners, no contact with any zone.
+    Planning,
+    /// Never-too-long distances: exact corners, blocked only by interiors.
+    Bound,
+}
+
+/// Shortest obstacle-avoiding distances between a fixed set of targets and
+/// from any point to a target.
+#[derive(Clone, Debug)]
+pub struct Geodesic {
+    kind: Kind,
+    verts: Vec<Point>,
+    targets: Vec<Point>,
+    /// `tv[t * nv + v]`: distance from target `t` to corner `v`.
+    tv: Vec<f64>,
+    /// `tt[a * nt + b]`: distance between targets.
+    tt: Vec<f64>,
+}
+
+/// Is the segment usable under `kind`'s rule?
+pub fn clear(kind: Kind, zones: &[NoFlyZone], a: Point, b: Point) -> bool {
+    match kind {
+        Kind::Planning => !zones.iter().any(|z| z.polygon.touches_segment(a, b)),
+        Kind::Bound => !zones.iter().any(|z| {
+            let poly = &z.polygon;
+            let (lo, hi) = (poly.bbox_min(), poly.bbox_max());
+            if a.x.max(b.x) < lo.x || a.x.min(b.x) > hi.x || a.y.max(b.y) < lo.y || a.y.min(b.y) > hi.y
+            {
+                return false;
+            }
+            let mid = Point::new(0.5 * (a.x + b.x), 0.5 * (a.y + b.y));
+            poly.edges().any(|(p, q)| segments_cross_properly(a, b, p, q))
+                || (!poly.on_boundary(mid) && poly.contains_interior(mid))
+        }),
+    }
+}
+
+fn planning_corners(zones: &[NoFlyZone]) -> Vec<Point> {
+    let mut out = Vec::new();
+    for z in zones {
+        let v = z.polygon.vertices();
+        let n = v.len();
+        let ccw = z.polygon.signed_area2() > 0.0;
+        for i in 0..n {
+            let (prev, cur, next) = (v[(i + n - 1) % n], v[i], v[(i + 1) % n]);
+            let cross = (cur.x - prev.x) * (next.y - cur.y) - (cur.y - prev.y) * (next.x - cur.x);
+            // Only convex corners can be bends of a shortest path.
+            let convex = if ccw { cross > 0.0 } else { cross < 0.0 };
+            if !convex {
+                continue;
+            }
+            let norm = |dx: f64, dy: f64| {
+                let l = dx.hypot(dy);
+                (dx / l, dy / l)
+            };
+            let (ax, ay) = norm(cur.x - prev.x, cur.y - prev.y);
+            let (bx, by) = norm(next.x - cur.x, next.y - cur.y);
+            // Outward normals of the two edges (right-hand side for a CCW ring).
+            let s = if ccw { 1.0 } else { -1.0 };
+            let (n1x, n1y) = (s * ay, -s * ax);
+            let (n2x, n2y) = (s * by, -s * bx);
+            let (mx, my) = norm(n1x + n2x, n1y + n2y);
+            // Push along the bisector far enough that both edges are INFLATE away.
+            let cos_half = (mx * n1x + my * n1y).max(0.2);
+            let d = INFLATE / cos_half;
+            out.push(Point::new(cur.x + mx * d, cur.y + my * d));
+        }
+    }
+    out
+}
+
+impl Geodesic {
+    /// Builds the graph for `targets` under `kind`.
+    pub fn new(kind: Kind, zones: &[NoFlyZone], area: Rect, targets: &[Point]) -> Geodesic {
+        let verts: Vec<Point> = match kind {
+            Kind::Planning => planning_corners(zones)
+                .into_iter()
+                .filter(|&p| {
+                    area.contains_strictly(p)
+                        && !zones.iter().any(|z| z.polygon.contains_closed(p))
+                })
+                .collect(),
+            Kind::Bound => zones.iter().flat_map(|z| z.polygon.vertices().iter().copied()).collect(),
+        };
+        let nv = verts.len();
+        let mut vv = vec![f64::INFINITY; nv * nv];
+        for i in 0..nv {
+            vv[i * nv + i] = 0.0;
+            for j in (i + 1)..nv {
+                if clear(kind, zones, verts[i], verts[j]) {
+                    let d = verts[i].dist(verts[j]);
+                    vv[i * nv + j] = d;
+                    vv[j * nv + i] = d;
+                }
+            }
+        }
+        for k in 0..nv {
+            for i in 0..nv {
+                let ik = vv[i * nv + k];
+                if ik.is_infinite() {
+                    continue;
+                }
+                for j in 0..nv {
+                    let c = ik + vv[k * nv + j];
+                    if c < vv[i * nv + j] {
+                        vv[i * nv + j] = c;
+                    }
+                }
+            }
+        }
+        let nt = targets.len();
+        // Which corners each target sees directly.
+        let sees: Vec<Vec<bool>> = targets
+            .iter()
+            .map(|&t| verts.iter().map(|&v| clear(kind, zones, t, v)).collect())
+            .collect();
+        let mut tv = vec![f64::INFINITY; nt * nv];
+        for t in 0..nt {
+            for u in 0..nv {
+                if !sees[t][u] {
+                    continue;
+                }
+                let du = targets[t].dist(verts[u]);
+                for v in 0..nv {
+                    let c = du + vv[u * nv + v];
+                    if c < tv[t * nv + v] {
+                        tv[t * nv + v] = c;
+                    }
+                }
+            }
+        }
+        let mut tt = vec![f64::INFINITY; nt * nt];
+        for a in 0..nt {
+            tt[a * nt + a] = 0.0;
+            for b in (a + 1)..nt {
+                let d = if clear(kind, zones, targets[a], targets[b]) {
+                    targets[a].dist(targets[b])
+                } else {
+                    (0..nv)
+                        .filter(|&v| sees[b][v])
+                        .map(|v| tv[a * nv + v] + verts[v].dist(targets[b]))
+                        .fold(f64::INFINITY, f64::min)
+                };
+                tt[a * nt + b] = d;
+                tt[b * nt + a] = d;
+            }
+        }
+        Geodesic { kind, verts, targets: targets.to_vec(), tv, tt }
+    }
+
+    /// Distance between targets `a` and `b` (infinite if disconnected).
+    pub fn between(&self, a: usize, b: usize) -> f64 {
+        self.tt[a * self.targets.len() + b]
+    }
+
+    /// Distance from any point `p` to target `t`. For the planning graph this
+    /// is exact when `p` sees `t`, and otherwise a good (slightly optimistic)
+    /// estimate: the corner-to-target distances are exact, but whether `p`
+    /// sees the first corner is not checked, to keep it fast.
+    pub fn to_target(&self, zones: &[NoFlyZone], p: Point, t: usize) -> f64 {
+        let target = self.targets[t];
+        if clear(self.kind, zones, p, target) {
+            return p.dist(target);
+        }
+        let nv = self.verts.len();
+        let row = &self.tv[t * nv..(t + 1) * nv];
+        self.verts
+            .iter()
+            .zip(row)
+            .map(|(v, d)| p.dist(*v) + d)
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Polygon;
+
+    const BIG: Rect = Rect { min_x: -10.0, min_y: -10.0, max_x: 10.0, max_y: 10.0 };
+
+    fn wall() -> Vec<NoFlyZone> {
+        // A thin wall from y = -1 to y = 1 at x = 0.
+        let poly = Polygon::new(&[
+            Point::new(-0.01, -1.0),
+            Point::new(0.01, -1.0),
+            Point::new(0.01, 1.0),
+            Point::new(-0.01, 1.0),
+        ])
+        .unwrap();
+        vec![NoFlyZone { name: "wall".into(), polygon: poly }]
+    }
+
+    #[test]
+    fn bound_distance_goes_round_the_wall_and_never_exceeds_planning() {
+        let zones = wall();
+        let t = [Point::new(-1.0, 0.0), Point::new(1.0, 0.0)];
+        let b = Geodesic::new(Kind::Bound, &zones, BIG, &t);
+        let expected = 2.0 * (1.0f64 + 1.0).sqrt() - 0.0; // via (±0.01, ±1) approximately
+        assert!((b.between(0, 1) - expected).abs() < 0.03, "{}", b.between(0, 1));
+        let p = Geodesic::new(Kind::Planning, &zones, BIG, &t);
+        assert!(p.between(0, 1) >= b.between(0, 1));
+        assert!(p.between(0, 1) < b.between(0, 1) + 1e-3);
+    }
+
+    #[test]
+    fn visible_targets_use_the_straight_line() {
+        let zones = wall();
+        let t = [Point::new(-1.0, 2.0), Point::new(1.0, 2.0)];
+        let g = Geodesic::new(Kind::Bound, &zones, BIG, &t);
+        assert_eq!(g.between(0, 1), 2.0);
+    }
+}
