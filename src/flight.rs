@@ -37,7 +37,7 @@ impl Heading {
 
     /// The heading for `degrees`, if it is a multiple of 10 in `0..=350`.
     pub fn new(degrees: u16) -> Option<Heading> {
-        (degrees % 10 == 0 && degrees <= 350).then_some(Heading(degrees))
+        (degrees.is_multiple_of(10) && degrees <= 350).then_some(Heading(degrees))
     }
 
     /// The heading in degrees.

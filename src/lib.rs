@@ -7,10 +7,16 @@
 //! writes. See ARCHITECTURE.md for the map of the code.
 #![warn(missing_docs)]
 
+pub mod batch;
+pub mod check;
+pub mod cli;
 pub mod error;
 pub mod flight;
 pub mod geometry;
+pub mod job;
+pub mod plan;
 pub mod report;
+pub mod serve;
 pub mod source;
 pub mod world;
 

@@ -1,15 +1,21 @@
-//! Beam search over whole flights: from the start, read the sensors in a
+//! Beam search over whole flights: from the start, read the sensors along a
 //! given order and come back, one legal 0.0003 move at a time.
 //!
 //! Each layer holds the best `width` partial flights after `k` moves,
 //! ranked by an estimate of the moves still needed (obstacle-avoiding
 //! distances from `graph`). Every candidate move is checked exactly against
 //! the confinement area and the zones before it is kept, so a result can
-//! only contain legal moves; a sensor is read as soon as the drone is in
-//! range of it (reading early never hurts), and the flight ends as soon as
-//! the last sensor is read and the drone is within return range. Positions
-//! within a small cell are merged so the beam stays diverse. Where in each
-//! read disk to read is thereby chosen jointly with the next legs.
+//! only contain legal moves, and a flight never oscillates: each layer is a
+//! fresh ranking of whole partial flights, not a local controller.
+//!
+//! Reading rules, each of which can only help: the next sensor of the
+//! order is read as soon as the drone is in range of it; if it is not in
+//! range but a later unread sensor is, that one is read "on the way" and
+//! dropped from the rest of the order. The flight ends as soon as every
+//! sensor is read and the drone is within return range. Positions within a
+//! small cell (and with the same progress) are merged so the beam stays
+//! diverse. Where in each read disk to read is thereby chosen jointly with
+//! the legs that follow.
 
 use std::collections::HashSet;
 
@@ -24,11 +30,14 @@ pub type Step = (Heading, Option<usize>);
 #[derive(Clone, Copy, Debug)]
 struct Node {
     pos: Point,
-    /// Index into the order of the next sensor to read.
+    /// Index into the order of the first sensor not yet read.
     next: u16,
+    /// Sensors after `next` already read on the way (bit = order index).
+    mask: u64,
     parent: u32,
     heading: u8,
-    read: bool,
+    /// Sensor read after this move, plus one (0: none).
+    read: u16,
 }
 
 /// Settings for one beam search.
@@ -42,7 +51,17 @@ pub struct BeamConfig {
     pub max_moves: usize,
 }
 
-/// Estimates used to rank partial flights.
+/// Estimated moves between reading one sensor and reading the next.
+pub fn leg_estimate(d: f64) -> f64 {
+    ((d - 2.0 * READ_RANGE) / MOVE_LENGTH).max(1.0)
+}
+
+/// Estimated moves from reading the last sensor to being back.
+pub fn ret_estimate(d: f64) -> f64 {
+    ((d - READ_RANGE - RETURN_RANGE) / MOVE_LENGTH).max(0.0)
+}
+
+/// Estimates used to rank partial flights along one order.
 pub struct Estimates<'a> {
     world: &'a World,
     graph: &'a Geodesic,
@@ -51,6 +70,11 @@ pub struct Estimates<'a> {
     suffix: Vec<f64>,
     /// Target index in `graph` of the start.
     start_target: usize,
+    /// Sensor positions sorted by longitude, with their order index.
+    by_x: Vec<(f64, usize)>,
+    /// `gain[k]`: estimated moves saved by not having to visit `order[k]`
+    /// between its neighbours in the order.
+    gain: Vec<f64>,
 }
 
 impl<'a> Estimates<'a> {
@@ -70,52 +94,88 @@ impl<'a> Estimates<'a> {
                 suffix[k] = leg_estimate(graph.between(order[k], order[k + 1])) + suffix[k + 1];
             }
         }
-        Estimates { world, graph, order, suffix, start_target }
+        let mut by_x: Vec<(f64, usize)> =
+            order.iter().enumerate().map(|(k, &s)| (world.sensors()[s].position.x, k)).collect();
+        by_x.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let leg = |a: usize, b: usize| {
+            if b < m {
+                leg_estimate(graph.between(order[a], order[b]))
+            } else {
+                ret_estimate(graph.between(order[a], start_target))
+            }
+        };
+        let gain = (0..m)
+            .map(|k| if k == 0 { 0.0 } else { leg(k - 1, k) + leg(k, k + 1) - leg(k - 1, k + 1) })
+            .collect();
+        Estimates { world, graph, order, suffix, start_target, by_x, gain }
     }
 
-    fn h(&self, pos: Point, next: usize) -> f64 {
+    fn saved(&self, mask: u64) -> f64 {
+        let mut s = 0.0;
+        let mut bits = mask;
+        while bits != 0 {
+            let k = bits.trailing_zeros() as usize;
+            s += self.gain[k];
+            bits &= bits - 1;
+        }
+        s
+    }
+
+    /// Estimated moves to finish from `pos` with `next` the first unread.
+    fn h(&self, pos: Point, next: usize, mask: u64) -> f64 {
         let zones = self.world.zones();
         if next < self.order.len() {
             let d = self.graph.to_target(zones, pos, self.order[next]);
             let x = (d - READ_RANGE) / MOVE_LENGTH;
-            x.max(1.0) + 0.05 * x.max(0.0) + self.suffix[next]
+            x.max(1.0) + 0.05 * x.max(0.0) + self.suffix[next] - self.saved(mask)
         } else {
             let d = self.graph.to_target(zones, pos, self.start_target);
             ((d - RETURN_RANGE) / MOVE_LENGTH).max(0.0) * 1.05
         }
     }
+
+    /// The best sensor after `next` (not yet read) that `pos` can read.
+    fn on_the_way(&self, pos: Point, next: usize, mask: u64) -> Option<usize> {
+        let m = self.order.len();
+        if m > 64 {
+            return None;
+        }
+        let lo = self.by_x.partition_point(|&(x, _)| x < pos.x - READ_RANGE);
+        let mut best: Option<usize> = None;
+        for &(x, k) in &self.by_x[lo..] {
+            if x > pos.x + READ_RANGE {
+                break;
+            }
+            if k <= next || mask & (1u64 << k) != 0 {
+                continue;
+            }
+            let s = self.world.sensors()[self.order[k]].position;
+            if !in_read_range(pos, s) {
+                continue;
+            }
+            if best.is_none_or(|b| self.gain[k] > self.gain[b]) {
+                best = Some(k);
+            }
+        }
+        best
+    }
 }
 
-/// Estimated moves between reading one sensor and reading the next.
-pub fn leg_estimate(d: f64) -> f64 {
-    ((d - 2.0 * READ_RANGE) / MOVE_LENGTH).max(1.0)
-}
-
-/// Estimated moves from reading the last sensor to being back.
-pub fn ret_estimate(d: f64) -> f64 {
-    ((d - READ_RANGE - RETURN_RANGE) / MOVE_LENGTH).max(0.0)
-}
-
-/// Searches for the shortest flight reading `est.order` in that order and
-/// returning to `start`. Returns the steps, or `None` if the beam died or
-/// ran out of moves.
+/// Searches for the shortest flight reading every sensor of `est`'s order
+/// and returning to `start`. Returns the steps, or `None` if the beam died
+/// or ran out of moves.
 pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Step>> {
     let order = est.order;
     let m = order.len();
     let sensors = est.world.sensors();
     let max_moves = cfg.max_moves.min(MAX_MOVES);
-    let mut layers: Vec<Vec<Node>> = vec![vec![Node {
-        pos: start,
-        next: 0,
-        parent: u32::MAX,
-        heading: 0,
-        read: false,
-    }]];
+    let root = Node { pos: start, next: 0, mask: 0, parent: u32::MAX, heading: 0, read: 0 };
+    let mut layers: Vec<Vec<Node>> = vec![vec![root]];
     let mut cands: Vec<(f64, Node)> = Vec::with_capacity(cfg.width * 36);
-    let mut seen: HashSet<(u16, i64, i64)> = HashSet::with_capacity(cfg.width * 2);
+    let mut seen: HashSet<(u16, u64, i64, i64)> = HashSet::with_capacity(cfg.width * 2);
     let inv_cell = 1.0 / cfg.cell;
     for _depth in 0..max_moves {
-        let layer = layers.last().unwrap();
+        let layer = layers.last()?;
         cands.clear();
         for (pi, node) in layer.iter().enumerate() {
             for h in Heading::ALL {
@@ -124,23 +184,34 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
                     continue;
                 }
                 let mut next = usize::from(node.next);
-                let mut read = false;
+                let mut mask = node.mask;
+                let mut read = 0u16;
                 if next < m && in_read_range(to, sensors[order[next]].position) {
+                    read = order[next] as u16 + 1;
                     next += 1;
-                    read = true;
+                    while next < m && next < 64 && mask & (1u64 << next) != 0 {
+                        next += 1;
+                    }
+                    mask = if next >= 64 { 0 } else { mask & !((1u64 << next) - 1) };
+                } else if next < m {
+                    if let Some(k) = est.on_the_way(to, next, mask) {
+                        read = order[k] as u16 + 1;
+                        mask |= 1u64 << k;
+                    }
                 }
                 let child = Node {
                     pos: to,
                     next: next as u16,
+                    mask,
                     parent: pi as u32,
                     heading: h.index() as u8,
                     read,
                 };
                 if next == m && in_return_range(to, start) {
                     layers.push(vec![child]);
-                    return Some(backtrack(&layers, order));
+                    return Some(backtrack(&layers));
                 }
-                cands.push((est.h(to, next), child));
+                cands.push((est.h(to, next, mask), child));
             }
         }
         if cands.is_empty() {
@@ -159,7 +230,12 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
         seen.clear();
         let mut new_layer = Vec::with_capacity(cfg.width);
         for (_, c) in &cands {
-            let key = (c.next, (c.pos.x * inv_cell).floor() as i64, (c.pos.y * inv_cell).floor() as i64);
+            let key = (
+                c.next,
+                c.mask,
+                (c.pos.x * inv_cell).floor() as i64,
+                (c.pos.y * inv_cell).floor() as i64,
+            );
             if seen.insert(key) {
                 new_layer.push(*c);
                 if new_layer.len() == cfg.width {
@@ -172,13 +248,13 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
     None
 }
 
-fn backtrack(layers: &[Vec<Node>], order: &[usize]) -> Vec<Step> {
+fn backtrack(layers: &[Vec<Node>]) -> Vec<Step> {
     let mut steps = Vec::with_capacity(layers.len());
     let mut depth = layers.len() - 1;
     let mut idx = 0usize;
     while depth > 0 {
         let node = layers[depth][idx];
-        let read = node.read.then(|| order[usize::from(node.next) - 1]);
+        let read = (node.read > 0).then(|| usize::from(node.read) - 1);
         steps.push((Heading::ALL[usize::from(node.heading)], read));
         idx = node.parent as usize;
         depth -= 1;

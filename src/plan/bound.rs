@@ -41,11 +41,12 @@ use crate::geometry::{point_segment_dist, Point};
 use crate::world::{World, MOVE_LENGTH, READ_RANGE, RETURN_RANGE};
 
 /// Integer leg costs of the relaxation: `cost[i][j]` for nodes where node 0
-/// is the start and node `k + 1` is sensor `k`. Costs at node 0 are the
-/// "way back" costs; add 1 to any tour cost (see step 3).
-pub fn leg_costs(world: &World, start: Point) -> Vec<Vec<u32>> {
-    let n = world.sensors().len();
-    let mut targets: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
+/// is the start and node `k + 1` is sensor `sensors[k]`. Costs at node 0
+/// are the "way back" costs; add 1 to any tour cost (see step 3).
+#[allow(clippy::needless_range_loop)] // a matrix filled by index
+pub fn leg_costs(world: &World, start: Point, sensors: &[usize]) -> Vec<Vec<u32>> {
+    let n = sensors.len();
+    let mut targets: Vec<Point> = sensors.iter().map(|&i| world.sensors()[i].position).collect();
     targets.push(start);
     let geo = Geodesic::new(Kind::Bound, world.zones(), world.area(), &targets);
     let disk_clear = |p: Point, radius: f64| {
@@ -178,10 +179,14 @@ fn one_tree(cost: &[Vec<u32>], pi: &[f64], degree: &mut [i32]) -> f64 {
     total - 2.0 * pi.iter().sum::<f64>()
 }
 
-/// The lower bound on the moves of a flight reading every sensor of `world`
-/// from `start` (see the module docs for the argument).
-pub fn lower_bound(world: &World, start: Point) -> usize {
-    let cost = leg_costs(world, start);
+/// The lower bound on the moves of a flight from `start` reading (at
+/// least) the given sensors of `world` (see the module docs for the
+/// argument). With no sensors the bound is 1: a flight has a move.
+pub fn lower_bound(world: &World, start: Point, sensors: &[usize]) -> usize {
+    if sensors.is_empty() {
+        return 1;
+    }
+    let cost = leg_costs(world, start, sensors);
     let hk = held_karp(&cost);
     // Costs are integers: the cheapest tour is at least the ceiling.
     (hk - 1e-6).ceil().max(0.0) as usize + 1
@@ -223,6 +228,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::needless_range_loop)]
     fn held_karp_never_exceeds_the_optimum() {
         // Random small symmetric integer matrices.
         let mut seed = 12345u64;

@@ -44,7 +44,10 @@ pub fn clear(kind: Kind, zones: &[NoFlyZone], a: Point, b: Point) -> bool {
         Kind::Bound => !zones.iter().any(|z| {
             let poly = &z.polygon;
             let (lo, hi) = (poly.bbox_min(), poly.bbox_max());
-            if a.x.max(b.x) < lo.x || a.x.min(b.x) > hi.x || a.y.max(b.y) < lo.y || a.y.min(b.y) > hi.y
+            if a.x.max(b.x) < lo.x
+                || a.x.min(b.x) > hi.x
+                || a.y.max(b.y) < lo.y
+                || a.y.min(b.y) > hi.y
             {
                 return false;
             }
@@ -96,11 +99,12 @@ impl Geodesic {
             Kind::Planning => planning_corners(zones)
                 .into_iter()
                 .filter(|&p| {
-                    area.contains_strictly(p)
-                        && !zones.iter().any(|z| z.polygon.contains_closed(p))
+                    area.contains_strictly(p) && !zones.iter().any(|z| z.polygon.contains_closed(p))
                 })
                 .collect(),
-            Kind::Bound => zones.iter().flat_map(|z| z.polygon.vertices().iter().copied()).collect(),
+            Kind::Bound => {
+                zones.iter().flat_map(|z| z.polygon.vertices().iter().copied()).collect()
+            }
         };
         let nv = verts.len();
         let mut vv = vec![f64::INFINITY; nv * nv];
@@ -184,11 +188,7 @@ impl Geodesic {
         }
         let nv = self.verts.len();
         let row = &self.tv[t * nv..(t + 1) * nv];
-        self.verts
-            .iter()
-            .zip(row)
-            .map(|(v, d)| p.dist(*v) + d)
-            .fold(f64::INFINITY, f64::min)
+        self.verts.iter().zip(row).map(|(v, d)| p.dist(*v) + d).fold(f64::INFINITY, f64::min)
     }
 }
 

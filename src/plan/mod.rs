@@ -1,15 +1,26 @@
 //! Planning: from a [`World`] and a start, the shortest legal flight we can
 //! find that reads every reachable sensor and comes back.
 //!
-//! The pipeline is: obstacle-avoiding distances (`graph`), a tour order by
-//! iterated local search on estimated move counts (`tour`), then beam search
-//! over discrete moves along the best few orders, in both directions
-//! (`beam`); the shortest flight wins. A proven lower bound on the moves of
-//! any legal flight comes from `bound`. Everything here is pure computation:
-//! no I/O, no clocks that change the result, randomness only from the seed.
+//! The pipeline:
+//! 1. `graph`: obstacle-avoiding distances between the sensors and the
+//!    start (a visibility graph of the zones' corners);
+//! 2. `tour`: a pool of good orders by iterated 2-opt/Or-opt local search on
+//!    estimated move counts, driven by the seed;
+//! 3. `beam`: each order is flown by a narrow beam search over the 36
+//!    headings, and the best orders are refined by local search with the
+//!    beam in the loop (the objective is real moves, not distance);
+//! 4. the refined orders are flown by a wide beam; the shortest flight wins;
+//! 5. `fallback`: if no beam finishes (odd worlds), sensors that cannot be
+//!    reached are set aside with a warning and a breadth-first flier does
+//!    the rest.
+//!
+//! `bound` proves a lower bound on the moves of any legal flight. Everything
+//! here is pure computation: no I/O, no clocks, randomness only from the
+//! seed, so the same inputs give the same flight.
 
 pub mod beam;
 pub mod bound;
+pub mod fallback;
 pub mod graph;
 pub mod tour;
 
@@ -18,29 +29,71 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::flight::{Flight, FlightBuilder, IllegalMove};
 use crate::geometry::Point;
-use crate::world::World;
-use beam::{BeamConfig, Estimates};
+use crate::world::{World, MAX_MOVES};
+use beam::{BeamConfig, Estimates, Step};
 use graph::{Geodesic, Kind};
 
 /// How hard to try: more effort, fewer moves, more time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Effort {
-    /// Fewer tours, a narrow beam.
+    /// A quick plan (about a tenth of a second).
     Fast,
-    /// The everyday setting.
+    /// The everyday setting (a few tenths of a second).
     #[default]
     Default,
-    /// Many tours, a wide beam.
+    /// Many more orders tried (a few seconds).
     Max,
 }
 
+/// The knobs behind an [`Effort`].
+#[derive(Clone, Copy, Debug)]
+struct Params {
+    /// Iterated-local-search rounds for the order pool.
+    ils_rounds: usize,
+    /// Distinct orders kept in the pool.
+    pool: usize,
+    /// Beam width for evaluating an order.
+    narrow: usize,
+    /// How many of the best orders are refined with the beam in the loop.
+    refine: usize,
+    /// Beam evaluations allowed per refined order.
+    budget: usize,
+    /// Only neighbours at most this much worse by the estimate are tried.
+    tau: f64,
+    /// Beam width for the final flights.
+    wide: usize,
+}
+
 impl Effort {
-    fn params(self) -> (usize, usize, usize) {
-        // (local-search iterations, tours tried, beam width)
+    fn params(self) -> Params {
         match self {
-            Effort::Fast => (300, 2, 64),
-            Effort::Default => (1500, 4, 160),
-            Effort::Max => (6000, 12, 600),
+            Effort::Fast => Params {
+                ils_rounds: 300,
+                pool: 2,
+                narrow: 6,
+                refine: 1,
+                budget: 60,
+                tau: 1.0,
+                wide: 48,
+            },
+            Effort::Default => Params {
+                ils_rounds: 1500,
+                pool: 4,
+                narrow: 6,
+                refine: 2,
+                budget: 400,
+                tau: 2.0,
+                wide: 160,
+            },
+            Effort::Max => Params {
+                ils_rounds: 4000,
+                pool: 16,
+                narrow: 8,
+                refine: 6,
+                budget: 1500,
+                tau: 3.0,
+                wide: 400,
+            },
         }
     }
 }
@@ -57,7 +110,7 @@ pub struct PlanConfig {
 /// Something the user should know about a plan.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Warning {
-    /// This sensor could not be reached; it is not read.
+    /// This sensor is not read.
     Unreachable {
         /// Sensor index.
         sensor: usize,
@@ -83,9 +136,187 @@ pub enum PlanError {
     /// The start is not a free position.
     #[error(transparent)]
     Start(#[from] IllegalMove),
-    /// No move at all is possible from the start.
-    #[error("the drone cannot make a single legal move from the start")]
+    /// The drone cannot make a single legal move and come back.
+    #[error("no legal flight from this start can return to it")]
     Stuck,
+    /// A search produced a step the flight model refused (a bug).
+    #[error("internal error: planned step refused: {0}")]
+    Internal(IllegalMove),
+}
+
+/// Everything the order search needs.
+struct Ctx<'a> {
+    world: &'a World,
+    graph: &'a Geodesic,
+    start: Point,
+    /// Target index of the start in `graph`.
+    start_target: usize,
+}
+
+impl Ctx<'_> {
+    fn fly(&self, order: &[usize], width: usize) -> Option<Vec<Step>> {
+        let est = Estimates::new(self.world, self.graph, order, self.start_target);
+        let cfg = BeamConfig { width, cell: 2.0e-5, max_moves: MAX_MOVES };
+        beam::search(&est, self.start, &cfg)
+    }
+}
+
+/// Estimated cost of an order: start, the sensors, back to the start.
+fn order_cost(costs: &tour::Costs, order: &[usize]) -> f64 {
+    let Some((&first, _)) = order.split_first() else {
+        return 0.0;
+    };
+    let last = order[order.len() - 1];
+    let mut c = costs.get(0, first + 1) + costs.get(last + 1, 0);
+    for w in order.windows(2) {
+        c += costs.get(w[0] + 1, w[1] + 1);
+    }
+    c
+}
+
+/// Or-opt and 2-opt neighbours of `order` that the estimate says are at
+/// most `tau` worse, most promising first.
+fn neighbours(costs: &tour::Costs, order: &[usize], tau: f64) -> Vec<Vec<usize>> {
+    let base = order_cost(costs, order);
+    let m = order.len();
+    let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
+    for len in 1..=3usize.min(m.saturating_sub(1)) {
+        for i in 0..=m - len {
+            let mut rest = order.to_vec();
+            let seg: Vec<usize> = rest.drain(i..i + len).collect();
+            for j in 0..=rest.len() {
+                if j == i {
+                    continue;
+                }
+                for reversed in [false, true] {
+                    if reversed && len == 1 {
+                        continue;
+                    }
+                    let mut o = rest.clone();
+                    if reversed {
+                        o.splice(j..j, seg.iter().rev().copied());
+                    } else {
+                        o.splice(j..j, seg.iter().copied());
+                    }
+                    let d = order_cost(costs, &o) - base;
+                    if d < tau {
+                        out.push((d, o));
+                    }
+                }
+            }
+        }
+    }
+    for i in 0..m {
+        for j in i + 1..m {
+            let mut o = order.to_vec();
+            o[i..=j].reverse();
+            let d = order_cost(costs, &o) - base;
+            if d < tau {
+                out.push((d, o));
+            }
+        }
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+    out.dedup_by(|a, b| a.1 == b.1);
+    out.into_iter().map(|(_, o)| o).collect()
+}
+
+/// Local search on an order with the narrow beam as the objective: take the
+/// first neighbour that flies in fewer moves, until none does or the budget
+/// of beam runs is spent.
+fn refine(
+    ctx: &Ctx,
+    costs: &tour::Costs,
+    order: Vec<usize>,
+    moves: usize,
+    p: &Params,
+) -> Vec<usize> {
+    let (mut cur, mut cur_moves, mut evals) = (order, moves, 0);
+    'improve: loop {
+        for o in neighbours(costs, &cur, p.tau) {
+            if evals >= p.budget {
+                break 'improve;
+            }
+            evals += 1;
+            if let Some(steps) = ctx.fly(&o, p.narrow) {
+                if steps.len() < cur_moves {
+                    cur_moves = steps.len();
+                    cur = o;
+                    continue 'improve;
+                }
+            }
+        }
+        break;
+    }
+    cur
+}
+
+/// The best flight the order search finds for `sensors`, if any beam
+/// finishes.
+fn search_orders(ctx: &Ctx, sensors: &[usize], p: &Params, seed: u64) -> Option<Vec<Step>> {
+    if sensors.is_empty() {
+        return None;
+    }
+    // Node 0 is the start, node k + 1 is sensors[k]; costs are symmetric
+    // estimates of moves (see `beam::leg_estimate`).
+    let target = |node: usize| if node == 0 { ctx.start_target } else { sensors[node - 1] };
+    let node_costs = tour::Costs::new(sensors.len() + 1, |i, j| {
+        let d = ctx.graph.between(target(i), target(j));
+        if i == 0 || j == 0 {
+            beam::ret_estimate(d)
+        } else {
+            beam::leg_estimate(d)
+        }
+    });
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let pool = tour::best_tours(&node_costs, p.ils_rounds, p.pool, &mut rng);
+    // Orders as sensor indices; costs indexed by sensor index + 1.
+    let n = ctx.world.sensors().len();
+    let costs = tour::Costs::new(n + 1, |i, j| {
+        let (ti, tj) = (if i == 0 { n } else { i - 1 }, if j == 0 { n } else { j - 1 });
+        let d = ctx.graph.between(ti, tj);
+        if i == 0 || j == 0 {
+            beam::ret_estimate(d)
+        } else {
+            beam::leg_estimate(d)
+        }
+    });
+    let mut flown: Vec<(usize, Vec<usize>)> = Vec::new();
+    for (_, t) in &pool {
+        let fwd: Vec<usize> = t[1..].iter().map(|&k| sensors[k - 1]).collect();
+        let rev: Vec<usize> = fwd.iter().rev().copied().collect();
+        for order in [fwd, rev] {
+            if let Some(steps) = ctx.fly(&order, p.narrow) {
+                flown.push((steps.len(), order));
+            }
+        }
+    }
+    flown.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+    let mut finals: Vec<Vec<usize>> = flown
+        .iter()
+        .take(p.refine)
+        .map(|(moves, order)| refine(ctx, &costs, order.clone(), *moves, p))
+        .collect();
+    finals.extend(flown.iter().skip(p.refine).take(2).map(|(_, o)| o.clone()));
+    if finals.is_empty() {
+        // No narrow beam finished: give the pool's orders a wide beam.
+        finals = flown.into_iter().map(|(_, o)| o).collect();
+        if finals.is_empty() {
+            finals = pool
+                .iter()
+                .map(|(_, t)| t[1..].iter().map(|&k| sensors[k - 1]).collect())
+                .collect();
+        }
+    }
+    let mut best: Option<Vec<Step>> = None;
+    for order in &finals {
+        if let Some(steps) = ctx.fly(order, p.wide) {
+            if best.as_ref().is_none_or(|b| steps.len() < b.len()) {
+                best = Some(steps);
+            }
+        }
+    }
+    best
 }
 
 /// Plans the flight for `world` from `start`.
@@ -96,41 +327,47 @@ pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanE
     let mut targets: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
     targets.push(start);
     let graph = Geodesic::new(Kind::Planning, world.zones(), world.area(), &targets);
-    let (iterations, tours, width) = cfg.effort.params();
-
-    // Tour over the start (node 0) and sensors (node i + 1).
-    let costs = tour::Costs::new(n + 1, |i, j| {
-        let ti = if i == 0 { n } else { i - 1 };
-        let tj = if j == 0 { n } else { j - 1 };
-        let d = graph.between(ti, tj);
-        if i == 0 || j == 0 {
-            beam::ret_estimate(d)
-        } else {
-            beam::leg_estimate(d)
-        }
-    });
-    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
-    let candidates = tour::best_tours(&costs, iterations, tours, &mut rng);
-    let beam_cfg = BeamConfig { width, cell: 2.0e-5, max_moves: crate::world::MAX_MOVES };
-    let mut best: Option<Vec<beam::Step>> = None;
-    for (_, t) in &candidates {
-        let fwd: Vec<usize> = t[1..].iter().map(|&x| x - 1).collect();
-        let rev: Vec<usize> = fwd.iter().rev().copied().collect();
-        for order in [fwd, rev] {
-            let est = Estimates::new(world, &graph, &order, n);
-            if let Some(steps) = beam::search(&est, start, &beam_cfg) {
-                if best.as_ref().is_none_or(|b| steps.len() < b.len()) {
-                    best = Some(steps);
-                }
+    let ctx = Ctx { world, graph: &graph, start, start_target: n };
+    let p = cfg.effort.params();
+    let all: Vec<usize> = (0..n).collect();
+    let mut warnings = Vec::new();
+    let mut wanted = all.clone();
+    let steps = match search_orders(&ctx, &all, &p, cfg.seed) {
+        Some(steps) => steps,
+        None => {
+            let reach = fallback::reachable(world, start);
+            wanted.retain(|&i| reach[i]);
+            for i in (0..n).filter(|&i| !reach[i]) {
+                warnings.push(Warning::Unreachable {
+                    sensor: i,
+                    reason: "no position within 0.0002 of it can be reached by legal moves".into(),
+                });
+            }
+            let retry =
+                if wanted.len() < n { search_orders(&ctx, &wanted, &p, cfg.seed) } else { None };
+            match retry {
+                Some(steps) => steps,
+                None => fallback::greedy(world, start, &wanted).ok_or(PlanError::Stuck)?,
             }
         }
-    }
-    let steps = best.ok_or(PlanError::Stuck)?;
+    };
     let mut b = FlightBuilder::new(world, start)?;
     for (h, r) in steps {
-        b.step(h, r).expect("beam search only produces legal steps");
+        b.step(h, r).map_err(PlanError::Internal)?;
     }
     let flight = b.finish();
-    let lower_bound = Some(bound::lower_bound(world, start));
-    Ok(Plan { flight, warnings: Vec::new(), lower_bound })
+    if !flight.returned() {
+        return Err(PlanError::Stuck);
+    }
+    for &i in &wanted {
+        if !flight.was_read(i) {
+            warnings.push(Warning::Unreachable {
+                sensor: i,
+                reason: format!("it does not fit in a flight of at most {MAX_MOVES} moves"),
+            });
+        }
+    }
+    let read: Vec<usize> = (0..n).filter(|&i| flight.was_read(i)).collect();
+    let lower_bound = Some(bound::lower_bound(world, start, &read));
+    Ok(Plan { flight, warnings, lower_bound })
 }

@@ -54,7 +54,7 @@ impl Costs {
 
 /// Puts the tour in canonical form: starts at node 0, and of the two
 /// directions the one whose second node is smaller.
-pub fn canonical(tour: &mut Vec<usize>) {
+pub fn canonical(tour: &mut [usize]) {
     if let Some(pos) = tour.iter().position(|&x| x == 0) {
         tour.rotate_left(pos);
     }
@@ -142,8 +142,7 @@ fn move_segment(tour: &mut [usize], i: usize, len: usize, k: usize, reversed: bo
     if reversed {
         seg.reverse();
     }
-    let rest: Vec<usize> =
-        (0..n).map(|j| tour[(i + len + j) % n]).take(n - len).collect();
+    let rest: Vec<usize> = (0..n).map(|j| tour[(i + len + j) % n]).take(n - len).collect();
     let pos = rest.iter().position(|&x| x == after).expect("insertion point is outside");
     let mut out = Vec::with_capacity(n);
     out.extend_from_slice(&rest[..=pos]);

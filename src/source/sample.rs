@@ -35,7 +35,10 @@ const WORDS: [&str; 64] = [
 ];
 
 /// The sample world's buildings: (name, fill colour, ring as (lng, lat)).
-const BUILDINGS: [(&str, &str, &[(f64, f64)]); 4] = [
+/// A building of the sample world: name, fill colour, ring as (lng, lat).
+type Building = (&'static str, &'static str, &'static [(f64, f64)]);
+
+const BUILDINGS: [Building; 4] = [
     (
         "North Hall",
         "#ff0000",

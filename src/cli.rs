@@ -1,0 +1,475 @@
+//! The command line: the team's positional form
+//! `aqmaps DD MM YYYY LATITUDE LONGITUDE SEED PORT` and the subcommands
+//! `fly`, `check`, `batch` and `serve`.
+//!
+//! This is the only module that knows clap. It lowers arguments into the
+//! library's plain config types, runs the job, prints to stdout/stderr and
+//! decides the exit code. Both fly forms go through [`fly`].
+
+use std::io::IsTerminal;
+use std::net::IpAddr;
+use std::path::{Path, PathBuf};
+
+use chrono::NaiveDate;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use crate::batch::{self, BatchConfig};
+use crate::error::{Error, ExitCode};
+use crate::geometry::Point;
+use crate::job::{self, Job};
+use crate::plan::{Effort, Warning};
+use crate::source::{DataSource, DirSource, HttpSource, SampleSource};
+
+/// Plan and simulate the daily flight of an air-quality drone.
+///
+/// The team's command line `aqmaps DD MM YYYY LATITUDE LONGITUDE SEED PORT`
+/// loads the day from http://localhost:PORT and writes
+/// flightpath-DD-MM-YYYY.txt and readings-DD-MM-YYYY.geojson into the
+/// current directory. The subcommands below do the same and more.
+#[derive(Debug, Parser)]
+#[command(name = "aqmaps", version, about, long_about, after_help = EXIT_CODES)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+const EXIT_CODES: &str = "Exit codes: 0 success; 1 a check failed or a flight is incomplete; \
+2 bad command line; 3 input data missing or invalid (server down, bad JSON, ...); \
+4 a legal flight was written but some sensors were unreachable; 5 cannot write output; \
+70 internal error (nothing written)";
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Plan one day's flight and write its two reports.
+    Fly(FlyArgs),
+    /// Re-check flight files against the day's data, by every rule of the spec.
+    Check(CheckArgs),
+    /// Plan and check every (day, start) pair of a date range in parallel.
+    Batch(BatchArgs),
+    /// Serve a data directory (or the sample world) over HTTP.
+    Serve(ServeArgs),
+}
+
+/// The team's positional command line.
+#[derive(Debug, Parser)]
+#[command(
+    name = "aqmaps",
+    about = "aqmaps DD MM YYYY LATITUDE LONGITUDE SEED PORT: fly one day from http://localhost:PORT",
+    after_help = EXIT_CODES
+)]
+struct SpecArgs {
+    /// Day of the month, e.g. 15.
+    day: u32,
+    /// Month, e.g. 06.
+    month: u32,
+    /// Year, e.g. 2021.
+    year: i32,
+    /// Start latitude, e.g. 55.9444.
+    #[arg(allow_negative_numbers = true)]
+    latitude: f64,
+    /// Start longitude, e.g. -3.1878.
+    #[arg(allow_negative_numbers = true)]
+    longitude: f64,
+    /// Random seed for the planner.
+    seed: u64,
+    /// Port of the web server on localhost.
+    port: u16,
+}
+
+#[derive(Debug, Args)]
+#[group(multiple = false)]
+struct SourceArgs {
+    /// Load data from this web server, e.g. http://localhost:8080.
+    #[arg(long, value_name = "URL")]
+    server: Option<String>,
+    /// Load data from a directory with the server's layout, e.g. ../shared/webserver.
+    #[arg(long, value_name = "DIR")]
+    data: Option<PathBuf>,
+    /// Use the built-in sample world (the default when no source is given).
+    #[arg(long)]
+    sample: bool,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum EffortArg {
+    /// About 0.1 s a day.
+    Fast,
+    /// About 0.3 s a day.
+    Default,
+    /// A few seconds a day, fewer moves.
+    Max,
+}
+
+#[derive(Debug, Args)]
+struct FlyArgs {
+    /// The day to fly, YYYY-MM-DD (2020-01-01 to 2021-12-31 on the team's server).
+    #[arg(long, value_parser = parse_date)]
+    date: NaiveDate,
+    /// Start position LAT,LON, e.g. 55.944425,-3.188396.
+    #[arg(long, value_parser = parse_start, allow_hyphen_values = true)]
+    start: Point,
+    /// Random seed for the planner; same inputs and seed give the same files.
+    #[arg(long, default_value_t = 5678)]
+    seed: u64,
+    #[command(flatten)]
+    source: SourceArgs,
+    /// Directory to write the reports into.
+    #[arg(long, default_value = ".")]
+    out: PathBuf,
+    /// Planning effort: more effort, fewer moves.
+    #[arg(long, value_enum, default_value = "default")]
+    effort: EffortArg,
+    /// Print a JSON summary of the flight on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Args)]
+struct CheckArgs {
+    /// The day the flight is for, YYYY-MM-DD.
+    #[arg(long, value_parser = parse_date)]
+    date: NaiveDate,
+    /// The start position LAT,LON the drone was started at.
+    #[arg(long, value_parser = parse_start, allow_hyphen_values = true)]
+    start: Point,
+    /// The flightpath-DD-MM-YYYY.txt file.
+    flightpath: PathBuf,
+    /// The readings-DD-MM-YYYY.geojson file (optional).
+    readings: Option<PathBuf>,
+    #[command(flatten)]
+    source: SourceArgs,
+    /// Print the report as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Args)]
+struct BatchArgs {
+    /// First day, YYYY-MM-DD.
+    #[arg(long, value_parser = parse_date)]
+    from: NaiveDate,
+    /// Last day (inclusive), YYYY-MM-DD.
+    #[arg(long, value_parser = parse_date)]
+    to: NaiveDate,
+    /// One start position LAT,LON for every day.
+    #[arg(long, value_parser = parse_start, allow_hyphen_values = true, conflicts_with = "starts", required_unless_present = "starts")]
+    start: Option<Point>,
+    /// A file with one start LAT,LON per line (# starts a comment).
+    #[arg(long, value_name = "FILE")]
+    starts: Option<PathBuf>,
+    #[command(flatten)]
+    source: SourceArgs,
+    /// Worker threads (default: one per core).
+    #[arg(long, default_value_t = 0)]
+    jobs: usize,
+    /// Write every flight's reports into this directory (one sub-directory per start when there are several).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Random seed for the planner.
+    #[arg(long, default_value_t = 5678)]
+    seed: u64,
+    /// Planning effort.
+    #[arg(long, value_enum, default_value = "default")]
+    effort: EffortArg,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Args)]
+struct ServeArgs {
+    /// The directory to serve (server layout: maps/, words/, buildings/).
+    #[arg(conflicts_with = "sample", required_unless_present = "sample")]
+    dir: Option<PathBuf>,
+    /// Serve the built-in sample world instead.
+    #[arg(long)]
+    sample: bool,
+    /// Port to listen on; 0 picks a free port and prints it.
+    #[arg(long, default_value_t = 80)]
+    port: u16,
+    /// Address to bind.
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: IpAddr,
+}
+
+fn parse_date(s: &str) -> Result<NaiveDate, String> {
+    NaiveDate::parse_from_str(s, "%Y-%m-%d")
+        .map_err(|_| format!("{s:?} is not a date of the form YYYY-MM-DD"))
+}
+
+/// Parses `LAT,LON`.
+pub fn parse_start(s: &str) -> Result<Point, String> {
+    let (lat, lon) = s.split_once(',').ok_or_else(|| format!("{s:?} is not LAT,LON"))?;
+    let lat: f64 = lat.trim().parse().map_err(|_| format!("{lat:?} is not a latitude"))?;
+    let lon: f64 = lon.trim().parse().map_err(|_| format!("{lon:?} is not a longitude"))?;
+    if !lat.is_finite() || !lon.is_finite() {
+        return Err(format!("{s:?} is not a finite position"));
+    }
+    Ok(Point::new(lon, lat))
+}
+
+/// Reads a `--starts` file: one `LAT,LON` per line, `#` comments, blank
+/// lines ignored.
+pub fn parse_starts_file(text: &str, path: &Path) -> Result<Vec<Point>, Error> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let p = parse_start(line).map_err(|e| Error::BadData {
+            location: format!("{}:{}", path.display(), i + 1),
+            reason: e,
+        })?;
+        out.push(p);
+    }
+    if out.is_empty() {
+        return Err(Error::BadData {
+            location: path.display().to_string(),
+            reason: "no start positions in the file".into(),
+        });
+    }
+    Ok(out)
+}
+
+fn effort(e: EffortArg) -> Effort {
+    match e {
+        EffortArg::Fast => Effort::Fast,
+        EffortArg::Default => Effort::Default,
+        EffortArg::Max => Effort::Max,
+    }
+}
+
+fn source(args: &SourceArgs) -> Result<Box<dyn DataSource>, Error> {
+    if let Some(url) = &args.server {
+        Ok(Box::new(HttpSource::new(url)))
+    } else if let Some(dir) = &args.data {
+        Ok(Box::new(DirSource::new(dir)?))
+    } else {
+        Ok(Box::new(SampleSource::new()))
+    }
+}
+
+/// Entry point: parses `args` (including the program name) and runs.
+pub fn main_with_args(args: Vec<String>) -> ExitCode {
+    let spec_form = args.get(1).is_some_and(|a| {
+        !a.starts_with('-') && !["fly", "check", "batch", "serve", "help"].contains(&a.as_str())
+    });
+    let result = if spec_form {
+        match SpecArgs::try_parse_from(&args) {
+            Ok(spec) => run_spec(spec),
+            Err(e) => return clap_exit(e),
+        }
+    } else {
+        match Cli::try_parse_from(&args) {
+            Ok(cli) => run(cli),
+            Err(e) => return clap_exit(e),
+        }
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("aqmaps: error: {e}");
+            e.exit_code()
+        }
+    }
+}
+
+fn clap_exit(e: clap::Error) -> ExitCode {
+    let _ = e.print();
+    if e.use_stderr() {
+        ExitCode::Usage
+    } else {
+        ExitCode::Success
+    }
+}
+
+fn run_spec(a: SpecArgs) -> Result<ExitCode, Error> {
+    let date = NaiveDate::from_ymd_opt(a.year, a.month, a.day).ok_or_else(|| {
+        Error::Usage(format!(
+            "{:02} {:02} {:04} is not a valid date (DD MM YYYY)",
+            a.day, a.month, a.year
+        ))
+    })?;
+    let job = Job {
+        date,
+        start: Point::new(a.longitude, a.latitude),
+        seed: a.seed,
+        effort: Effort::Default,
+    };
+    let src = HttpSource::new(&format!("http://localhost:{}", a.port));
+    fly(&src, job, Path::new("."), false)
+}
+
+fn run(cli: Cli) -> Result<ExitCode, Error> {
+    match cli.command {
+        Command::Fly(a) => {
+            let src = source(&a.source)?;
+            let job = Job { date: a.date, start: a.start, seed: a.seed, effort: effort(a.effort) };
+            fly(src.as_ref(), job, &a.out, a.json)
+        }
+        Command::Check(a) => check(a),
+        Command::Batch(a) => run_batch(a),
+        Command::Serve(a) => serve(a),
+    }
+}
+
+/// Flies one job and writes its reports into `out`.
+fn fly(src: &dyn DataSource, job: Job, out: &Path, json: bool) -> Result<ExitCode, Error> {
+    if !out.is_dir() {
+        return Err(Error::Usage(format!("output directory {} does not exist", out.display())));
+    }
+    let outcome = job::run(src, job)?;
+    for note in &outcome.notes {
+        eprintln!("aqmaps: note: {note}");
+    }
+    let files = job::write_reports(out, &outcome)?;
+    let flight = &outcome.plan.flight;
+    let moves = flight.moves().len();
+    let sensors = outcome.world.sensors().len();
+    let bound = outcome.plan.lower_bound;
+    eprintln!(
+        "{} from ({}, {}): {} moves{}, {}/{} sensors read, {}; planned in {:.3} s",
+        job.date,
+        job.start.y,
+        job.start.x,
+        moves,
+        bound.map_or(String::new(), |b| format!(
+            " (lower bound {b}, gap {})",
+            moves as i64 - b as i64
+        )),
+        flight.reads(),
+        sensors,
+        if flight.returned() { "returned" } else { "NOT returned" },
+        outcome.plan_seconds
+    );
+    eprintln!("wrote {} and {}", out.join(&files[0]).display(), out.join(&files[1]).display());
+    for w in &outcome.plan.warnings {
+        let Warning::Unreachable { sensor, reason } = w;
+        eprintln!(
+            "aqmaps: warning: sensor {} cannot be reached ({reason}); it is shown grey",
+            outcome.world.sensors()[*sensor].location
+        );
+    }
+    let batteries = outcome.battery_list();
+    if !batteries.is_empty() {
+        eprintln!("sensors needing a new battery ({}):", batteries.len());
+        for (loc, b) in &batteries {
+            eprintln!("  {loc}  (battery {b:.1} %)");
+        }
+    }
+    if json {
+        let j = serde_json::json!({
+            "date": job.date.to_string(),
+            "start": format!("{},{}", job.start.y, job.start.x),
+            "moves": moves,
+            "lower_bound": bound,
+            "sensors_read": flight.reads(),
+            "sensors": sensors,
+            "returned": flight.returned(),
+            "plan_seconds": outcome.plan_seconds,
+            "files": files,
+            "low_battery": batteries.iter().map(|(l, b)| serde_json::json!({"location": l, "battery": b})).collect::<Vec<_>>(),
+            "unreachable": outcome.plan.warnings.iter().map(|w| {
+                let Warning::Unreachable { sensor, .. } = w;
+                outcome.world.sensors()[*sensor].location.clone()
+            }).collect::<Vec<_>>(),
+        });
+        println!("{j}");
+    }
+    Ok(if outcome.complete() { ExitCode::Success } else { ExitCode::Partial })
+}
+
+fn read_text(path: &Path) -> Result<String, Error> {
+    std::fs::read_to_string(path)
+        .map_err(|e| Error::Fetch { location: path.display().to_string(), reason: e.to_string() })
+}
+
+fn check(a: CheckArgs) -> Result<ExitCode, Error> {
+    let src = source(&a.source)?;
+    let world = crate::source::load_day(src.as_ref(), a.date)?.world;
+    let flightpath = read_text(&a.flightpath)?;
+    let readings = a.readings.as_deref().map(read_text).transpose()?;
+    let report = crate::check::check_files(&flightpath, readings.as_deref(), &world, a.start);
+    if a.json {
+        println!("{}", report.to_json());
+    } else {
+        for v in report.violations.iter().chain(&report.bad_data) {
+            println!("{v}");
+        }
+        for w in &report.warnings {
+            println!("warning: {w}");
+        }
+        println!(
+            "{}: {} moves, {}/{} sensors read, {}, {}{}",
+            a.flightpath.display(),
+            report.moves,
+            report.sensors_read,
+            report.sensors_total,
+            if report.returned { "returned" } else { "not returned" },
+            if report.legal() { "legal" } else { "ILLEGAL" },
+            if report.readings_checked { "" } else { " (readings not checked)" }
+        );
+    }
+    Ok(if report.legal() && report.complete() { ExitCode::Success } else { ExitCode::CheckFailed })
+}
+
+fn run_batch(a: BatchArgs) -> Result<ExitCode, Error> {
+    let src = source(&a.source)?;
+    let starts = match (&a.start, &a.starts) {
+        (Some(p), _) => vec![*p],
+        (None, Some(path)) => parse_starts_file(&read_text(path)?, path)?,
+        (None, None) => return Err(Error::Usage("give --start or --starts".into())),
+    };
+    let cfg = BatchConfig {
+        from: a.from,
+        to: a.to,
+        starts,
+        seed: a.seed,
+        effort: effort(a.effort),
+        jobs: a.jobs,
+        out: a.out,
+        progress: std::io::stderr().is_terminal(),
+    };
+    let summary = batch::run(src.as_ref(), &cfg)?;
+    if a.json {
+        println!("{}", summary.to_json());
+    } else {
+        print!("{}", summary.to_text());
+        let low: Vec<String> = summary
+            .rows
+            .iter()
+            .flat_map(|r| r.low_battery.iter().map(move |(l, _)| format!("{} {l}", r.date)))
+            .collect();
+        if !low.is_empty() {
+            println!("low batteries      {} visits (see --json for the list)", low.len());
+        }
+    }
+    Ok(if summary.all_good() { ExitCode::Success } else { ExitCode::CheckFailed })
+}
+
+fn serve(a: ServeArgs) -> Result<ExitCode, Error> {
+    use crate::serve::{ServeConfig, ServeRoot, Server};
+    let root = match a.dir {
+        Some(dir) if !a.sample => {
+            if !dir.is_dir() {
+                return Err(Error::Usage(format!("{} is not a directory", dir.display())));
+            }
+            ServeRoot::Dir(dir)
+        }
+        _ => ServeRoot::Sample,
+    };
+    let what = match &root {
+        ServeRoot::Dir(d) => d.display().to_string(),
+        ServeRoot::Sample => "the sample world".to_string(),
+    };
+    let mut cfg = ServeConfig::new(root);
+    cfg.bind = a.bind;
+    cfg.port = a.port;
+    let server = Server::start(cfg)?;
+    let addr = server.addr();
+    println!("serving {what} on http://{addr}");
+    eprintln!("aqmaps: listening on http://{addr} (Ctrl-C to stop)");
+    server.wait();
+    Ok(ExitCode::Success)
+}
