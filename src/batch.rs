@@ -37,6 +37,14 @@ pub struct BatchConfig {
     pub out: Option<PathBuf>,
     /// Show a progress bar (only sensible on a terminal).
     pub progress: bool,
+    /// Also export every flight in this format beside its reports (only
+    /// when `out` is set).
+    pub export: Option<crate::export::Format>,
+    /// Cruise speed for the duration estimate, in m/s.
+    pub speed: f64,
+    /// Also draw every flight's map as `map-DD-MM-YYYY.png` beside its
+    /// reports (only when `out` is set).
+    pub render: bool,
 }
 
 /// The result of one (day, start) pair.
@@ -64,6 +72,10 @@ pub struct Row {
     pub failure: Option<String>,
     /// Visited sensors with a low battery: (address, battery %).
     pub low_battery: Vec<(String, f64)>,
+    /// Flight length in metres (see `stats`; 0 if no flight was planned).
+    pub metres: f64,
+    /// Estimated flight time in seconds at the batch's speed.
+    pub duration_seconds: f64,
 }
 
 /// Figures over all rows.
@@ -167,6 +179,7 @@ impl Summary {
                 })
             })
             .collect();
+        let planned = || self.rows.iter().filter(|r| r.moves > 0);
         let per_flight: Vec<serde_json::Value> = self
             .rows
             .iter()
@@ -182,6 +195,8 @@ impl Summary {
                     "legal": r.legal,
                     "complete": r.complete,
                     "plan_seconds": r.plan_seconds,
+                    "metres": r.metres,
+                    "duration_seconds": r.duration_seconds,
                     "low_battery": r.low_battery.iter()
                         .map(|(l, b)| serde_json::json!({"location": l, "battery": b}))
                         .collect::<Vec<_>>(),
@@ -202,6 +217,8 @@ impl Summary {
             "median_plan_seconds": self.median_plan_seconds,
             "max_plan_seconds": self.max_plan_seconds,
             "wall_seconds": self.wall_seconds,
+            "mean_metres": crate::stats::mean(planned().map(|r| r.metres)),
+            "mean_duration_seconds": crate::stats::mean(planned().map(|r| r.duration_seconds)),
             "failures": failures,
             "per_flight": per_flight,
         })
@@ -305,8 +322,8 @@ pub fn run(source: &dyn DataSource, cfg: &BatchConfig) -> Result<Summary, Error>
             .par_iter()
             .map(|&(date, start)| {
                 let job = Job { date, start, seed: cfg.seed, effort: cfg.effort };
-                let row =
-                    flight_row(source, job, cfg.out.as_ref().map(|o| out_dir(o, start, many)));
+                let out = cfg.out.as_ref().map(|o| out_dir(o, start, many));
+                let row = flight_row(source, job, out, cfg.export, cfg.speed, cfg.render);
                 bar.inc(1);
                 row
             })
@@ -316,7 +333,14 @@ pub fn run(source: &dyn DataSource, cfg: &BatchConfig) -> Result<Summary, Error>
     Ok(Summary::from_rows(rows, t0.elapsed().as_secs_f64()))
 }
 
-fn flight_row(source: &dyn DataSource, job: Job, out: Option<PathBuf>) -> Row {
+fn flight_row(
+    source: &dyn DataSource,
+    job: Job,
+    out: Option<PathBuf>,
+    export: Option<crate::export::Format>,
+    speed: f64,
+    render: bool,
+) -> Row {
     let mut row = Row {
         date: job.date,
         start: job.start,
@@ -329,6 +353,8 @@ fn flight_row(source: &dyn DataSource, job: Job, out: Option<PathBuf>) -> Row {
         plan_seconds: 0.0,
         failure: None,
         low_battery: Vec::new(),
+        metres: 0.0,
+        duration_seconds: 0.0,
     };
     match job::run(source, job) {
         Err(e) => row.failure = Some(e.to_string()),
@@ -341,6 +367,9 @@ fn flight_row(source: &dyn DataSource, job: Job, out: Option<PathBuf>) -> Row {
             row.complete = outcome.report.complete();
             row.plan_seconds = outcome.plan_seconds;
             row.low_battery = outcome.battery_list();
+            let stats = crate::stats::FlightStats::of_outcome(&outcome, speed);
+            row.metres = stats.metres;
+            row.duration_seconds = stats.seconds;
             if !row.complete {
                 row.failure = Some(if row.sensors_read < row.sensors {
                     format!("read {} of {} sensors", row.sensors_read, row.sensors)
@@ -349,7 +378,16 @@ fn flight_row(source: &dyn DataSource, job: Job, out: Option<PathBuf>) -> Row {
                 });
             }
             if let Some(dir) = out {
-                if let Err(e) = job::write_reports(&dir, &outcome) {
+                if let Err(e) = job::write_reports(&dir, &outcome).and_then(|_| {
+                    export.map_or(Ok(()), |f| {
+                        crate::export::write_beside(&dir, &outcome, f, speed).map(drop)
+                    })
+                }) {
+                    row.failure = Some(e.to_string());
+                    row.legal = false;
+                } else if let Err(e) =
+                    render.then(|| crate::render::write_map(&dir, &outcome)).transpose()
+                {
                     row.failure = Some(e.to_string());
                     row.legal = false;
                 }
@@ -376,6 +414,8 @@ mod tests {
             plan_seconds: secs,
             failure: (!ok).then(|| "read 30 of 33 sensors".to_string()),
             low_battery: vec![],
+            metres: moves as f64 * 25.0,
+            duration_seconds: moves as f64 * 5.0,
         }
     }
 

@@ -48,6 +48,12 @@ enum Command {
     Batch(BatchArgs),
     /// Serve a data directory (or the sample world) over HTTP.
     Serve(ServeArgs),
+    /// Export a flightpath file to QGroundControl (.plan), Mission Planner (.waypoints) or Google Earth (.kml).
+    Export(ExportArgs),
+    /// Draw a readings GeoJSON file as a map picture (PNG or SVG).
+    Render(RenderArgs),
+    /// Write an offline, interactive HTML viewer for a readings GeoJSON file.
+    View(ViewArgs),
 }
 
 /// The team's positional command line.
@@ -122,6 +128,15 @@ struct FlyArgs {
     /// Print a JSON summary of the flight on stdout.
     #[arg(long)]
     json: bool,
+    /// Also write the flight as a mission/map file beside the reports (mission-DD-MM-YYYY.plan, mission-DD-MM-YYYY.waypoints or flight-DD-MM-YYYY.kml; 20 m above home).
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    export: Option<ExportFormatArg>,
+    /// Cruise speed in m/s for the flight-time estimate (and the exported mission).
+    #[arg(long, value_name = "M_PER_S", default_value_t = crate::stats::DEFAULT_SPEED_M_S, value_parser = parse_positive)]
+    speed: f64,
+    /// Also draw the map as map-DD-MM-YYYY.png beside the reports.
+    #[arg(long)]
+    render: bool,
 }
 
 #[derive(Debug, Args)]
@@ -174,6 +189,46 @@ struct BatchArgs {
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     json: bool,
+    /// Also write each flight as a mission/map file beside its reports (needs --out).
+    #[arg(long, value_enum, value_name = "FORMAT", requires = "out")]
+    export: Option<ExportFormatArg>,
+    /// Also draw every flight's map as map-DD-MM-YYYY.png beside its reports (needs --out).
+    #[arg(long, requires = "out")]
+    render: bool,
+}
+
+#[derive(Debug, Args)]
+struct RenderArgs {
+    /// The readings-DD-MM-YYYY.geojson file to draw.
+    readings: PathBuf,
+    #[command(flatten)]
+    source: SourceArgs,
+    /// Output file: .png or .svg.
+    #[arg(short, long, default_value = "map.png", value_name = "FILE")]
+    output: PathBuf,
+    /// Width of a PNG in pixels (the height follows the map's true aspect ratio).
+    #[arg(long, default_value_t = crate::render::DEFAULT_WIDTH, value_name = "PX")]
+    width: u32,
+    /// The day, YYYY-MM-DD (default: from the file name readings-DD-MM-YYYY.geojson).
+    #[arg(long, value_parser = parse_date)]
+    date: Option<NaiveDate>,
+}
+
+#[derive(Debug, Args)]
+struct ViewArgs {
+    /// The readings-DD-MM-YYYY.geojson file to show.
+    readings: PathBuf,
+    #[command(flatten)]
+    source: SourceArgs,
+    /// Output HTML file.
+    #[arg(short, long, default_value = "view.html", value_name = "FILE")]
+    output: PathBuf,
+    /// The day, YYYY-MM-DD, for readings and batteries (default: from the file name).
+    #[arg(long, value_parser = parse_date)]
+    date: Option<NaiveDate>,
+    /// The flightpath file, for the move of every read (default: flightpath-DD-MM-YYYY.txt beside the readings).
+    #[arg(long, value_name = "FILE")]
+    flightpath: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -190,6 +245,68 @@ struct ServeArgs {
     /// Address to bind.
     #[arg(long, default_value = "127.0.0.1")]
     bind: IpAddr,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum ExportFormatArg {
+    /// QGroundControl mission plan (JSON, PX4), mission-DD-MM-YYYY.plan.
+    Plan,
+    /// QGC WPL 110 for Mission Planner / ArduPilot, mission-DD-MM-YYYY.waypoints.
+    Waypoints,
+    /// Google Earth, flight-DD-MM-YYYY.kml.
+    Kml,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum WaypointsArg {
+    /// One waypoint per move end point (the proven-legal path).
+    Moves,
+    /// Only the points where a sensor is read (straight legs may cross no-fly zones).
+    Reads,
+}
+
+#[derive(Debug, Args)]
+struct ExportArgs {
+    /// The flightpath-DD-MM-YYYY.txt file to export (it is checked first).
+    flightpath: PathBuf,
+    /// The day the flight is for, YYYY-MM-DD.
+    #[arg(long, value_parser = parse_date)]
+    date: NaiveDate,
+    /// The start position LAT,LON (home of the mission).
+    #[arg(long, value_parser = parse_start, allow_hyphen_values = true)]
+    start: Point,
+    #[command(flatten)]
+    source: SourceArgs,
+    /// The file format.
+    #[arg(long, value_enum)]
+    format: ExportFormatArg,
+    /// Output file; default mission-DD-MM-YYYY.plan / .waypoints or flight-DD-MM-YYYY.kml in the current directory; - for stdout.
+    #[arg(short, long, value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// Mission altitude in metres above home (the start), for every waypoint.
+    #[arg(long, value_name = "M", default_value_t = crate::export::DEFAULT_ALTITUDE_M, value_parser = parse_positive)]
+    altitude: f64,
+    /// Cruise/hover speed in m/s written into the mission.
+    #[arg(long, value_name = "M_PER_S", default_value_t = crate::stats::DEFAULT_SPEED_M_S, value_parser = parse_positive)]
+    speed: f64,
+    /// Which points become mission waypoints.
+    #[arg(long, value_enum, default_value = "moves")]
+    waypoints: WaypointsArg,
+}
+
+fn parse_positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("{s:?} is not a positive number")),
+    }
+}
+
+fn export_format(f: ExportFormatArg) -> crate::export::Format {
+    match f {
+        ExportFormatArg::Plan => crate::export::Format::Plan,
+        ExportFormatArg::Waypoints => crate::export::Format::Waypoints,
+        ExportFormatArg::Kml => crate::export::Format::Kml,
+    }
 }
 
 fn parse_date(s: &str) -> Result<NaiveDate, String> {
@@ -240,9 +357,21 @@ fn effort(e: EffortArg) -> Effort {
     }
 }
 
+/// An HTTP source; `AQMAPS_HTTP_TIMEOUT` (seconds) overrides the connect
+/// and read timeouts (default 5 s and 10 s).
+fn http_source(url: &str) -> HttpSource {
+    match std::env::var("AQMAPS_HTTP_TIMEOUT").ok().and_then(|v| v.parse::<f64>().ok()) {
+        Some(secs) if secs > 0.0 && secs.is_finite() => {
+            let t = std::time::Duration::from_secs_f64(secs);
+            HttpSource::with_timeouts(url, t, t)
+        }
+        _ => HttpSource::new(url),
+    }
+}
+
 fn source(args: &SourceArgs) -> Result<Box<dyn DataSource>, Error> {
     if let Some(url) = &args.server {
-        Ok(Box::new(HttpSource::new(url)))
+        Ok(Box::new(http_source(url)))
     } else if let Some(dir) = &args.data {
         Ok(Box::new(DirSource::new(dir)?))
     } else {
@@ -252,9 +381,9 @@ fn source(args: &SourceArgs) -> Result<Box<dyn DataSource>, Error> {
 
 /// Entry point: parses `args` (including the program name) and runs.
 pub fn main_with_args(args: Vec<String>) -> ExitCode {
-    let spec_form = args.get(1).is_some_and(|a| {
-        !a.starts_with('-') && !["fly", "check", "batch", "serve", "help"].contains(&a.as_str())
-    });
+    // The team's form starts with the day of the month; every subcommand
+    // starts with a word.
+    let spec_form = args.get(1).is_some_and(|a| a.parse::<u32>().is_ok());
     let result = if spec_form {
         match SpecArgs::try_parse_from(&args) {
             Ok(spec) => run_spec(spec),
@@ -297,8 +426,8 @@ fn run_spec(a: SpecArgs) -> Result<ExitCode, Error> {
         seed: a.seed,
         effort: Effort::Default,
     };
-    let src = HttpSource::new(&format!("http://localhost:{}", a.port));
-    fly(&src, job, Path::new("."), false)
+    let src = http_source(&format!("http://localhost:{}", a.port));
+    fly(&src, job, Path::new("."), false, None, crate::stats::DEFAULT_SPEED_M_S, false)
 }
 
 fn run(cli: Cli) -> Result<ExitCode, Error> {
@@ -306,16 +435,27 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         Command::Fly(a) => {
             let src = source(&a.source)?;
             let job = Job { date: a.date, start: a.start, seed: a.seed, effort: effort(a.effort) };
-            fly(src.as_ref(), job, &a.out, a.json)
+            fly(src.as_ref(), job, &a.out, a.json, a.export.map(export_format), a.speed, a.render)
         }
         Command::Check(a) => check(a),
         Command::Batch(a) => run_batch(a),
         Command::Serve(a) => serve(a),
+        Command::Export(a) => export(a),
+        Command::Render(a) => render(a),
+        Command::View(a) => view(a),
     }
 }
 
 /// Flies one job and writes its reports into `out`.
-fn fly(src: &dyn DataSource, job: Job, out: &Path, json: bool) -> Result<ExitCode, Error> {
+fn fly(
+    src: &dyn DataSource,
+    job: Job,
+    out: &Path,
+    json: bool,
+    export: Option<crate::export::Format>,
+    speed: f64,
+    render: bool,
+) -> Result<ExitCode, Error> {
     if !out.is_dir() {
         return Err(Error::Usage(format!("output directory {} does not exist", out.display())));
     }
@@ -344,6 +484,17 @@ fn fly(src: &dyn DataSource, job: Job, out: &Path, json: bool) -> Result<ExitCod
         outcome.plan_seconds
     );
     eprintln!("wrote {} and {}", out.join(&files[0]).display(), out.join(&files[1]).display());
+    let stats = crate::stats::FlightStats::of_outcome(&outcome, speed);
+    eprintln!("{}", stats.summary_line());
+    let exported =
+        export.map(|f| crate::export::write_beside(out, &outcome, f, speed)).transpose()?;
+    if let Some(name) = &exported {
+        eprintln!("wrote {}", out.join(name).display());
+    }
+    if render {
+        let name = crate::render::write_map(out, &outcome)?;
+        eprintln!("wrote {}", out.join(name).display());
+    }
     for w in &outcome.plan.warnings {
         let Warning::Unreachable { sensor, reason } = w;
         eprintln!(
@@ -369,6 +520,8 @@ fn fly(src: &dyn DataSource, job: Job, out: &Path, json: bool) -> Result<ExitCod
             "returned": flight.returned(),
             "plan_seconds": outcome.plan_seconds,
             "files": files,
+            "export": exported,
+            "stats": stats.to_json(),
             "low_battery": batteries.iter().map(|(l, b)| serde_json::json!({"location": l, "battery": b})).collect::<Vec<_>>(),
             "unreachable": outcome.plan.warnings.iter().map(|w| {
                 let Warning::Unreachable { sensor, .. } = w;
@@ -414,6 +567,122 @@ fn check(a: CheckArgs) -> Result<ExitCode, Error> {
     Ok(if report.legal() && report.complete() { ExitCode::Success } else { ExitCode::CheckFailed })
 }
 
+fn export(a: ExportArgs) -> Result<ExitCode, Error> {
+    use crate::export::{ExportOptions, Route, WaypointSelection};
+    let src = source(&a.source)?;
+    let world = crate::source::load_day(src.as_ref(), a.date)?.world;
+    let text = read_text(&a.flightpath)?;
+    let report = crate::check::check_files(&text, None, &world, a.start);
+    if !report.legal() {
+        for v in report.violations.iter().chain(&report.bad_data).take(5) {
+            eprintln!("{v}");
+        }
+        eprintln!(
+            "aqmaps: error: {} is not a legal flight for {} from ({}, {}); nothing exported",
+            a.flightpath.display(),
+            a.date,
+            a.start.y,
+            a.start.x
+        );
+        return Ok(ExitCode::CheckFailed);
+    }
+    let route = Route::parse_flightpath(&text, &world, a.start).map_err(|reason| {
+        Error::BadData { location: a.flightpath.display().to_string(), reason }
+    })?;
+    let options = ExportOptions {
+        altitude_m: a.altitude,
+        speed_m_s: a.speed,
+        waypoints: match a.waypoints {
+            WaypointsArg::Moves => WaypointSelection::Moves,
+            WaypointsArg::Reads => WaypointSelection::Reads,
+        },
+    };
+    let format = export_format(a.format);
+    let bytes = crate::export::render(format, &route, &world, a.date, &options)
+        .map_err(|e| Error::IllegalFlight(format!("export failed: {e}")))?;
+    if format != crate::export::Format::Kml {
+        for c in crate::export::mission_conflicts(&route, &world, options.waypoints) {
+            eprintln!("aqmaps: warning: {c}");
+        }
+    }
+    match a.output.as_deref() {
+        Some(p) if p == Path::new("-") => {
+            use std::io::Write;
+            std::io::stdout()
+                .write_all(&bytes)
+                .map_err(|source| Error::Write { path: "stdout".into(), source })?;
+        }
+        output => {
+            let default = PathBuf::from(format.file_name(a.date));
+            let path = output.map_or(default, Path::to_path_buf);
+            let name = path
+                .file_name()
+                .ok_or_else(|| Error::Usage(format!("{} is not a file name", path.display())))?;
+            let dir = match path.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d,
+                _ => Path::new("."),
+            };
+            job::write_atomically(dir, &name.to_string_lossy(), &bytes)?;
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    if !report.complete() {
+        eprintln!(
+            "aqmaps: warning: the flight is incomplete ({}/{} sensors read, {})",
+            report.sensors_read,
+            report.sensors_total,
+            if report.returned { "returned" } else { "not returned" }
+        );
+        return Ok(ExitCode::Partial);
+    }
+    Ok(ExitCode::Success)
+}
+
+/// Writes `bytes` to `path` atomically (its directory, or the current one).
+fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| Error::Usage(format!("{} is not a file name", path.display())))?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    job::write_atomically(dir, &name.to_string_lossy(), bytes)
+}
+
+fn render(a: RenderArgs) -> Result<ExitCode, Error> {
+    use crate::render::{png, svg, RenderOptions};
+    let ext = a.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    if !matches!(ext.as_deref(), Some("png" | "svg")) {
+        return Err(Error::Usage(format!(
+            "{}: the output must end in .png or .svg",
+            a.output.display()
+        )));
+    }
+    let src = source(&a.source)?;
+    let loaded = crate::view::load(&a.readings, src.as_ref(), a.date, None)?;
+    for note in loaded.notes.iter().filter(|n| !n.contains("flightpath file")) {
+        eprintln!("aqmaps: note: {note}");
+    }
+    let drawing = svg(&loaded.map, &RenderOptions::default());
+    let bytes =
+        if ext.as_deref() == Some("svg") { drawing.into_bytes() } else { png(&drawing, a.width)? };
+    write_output(&a.output, &bytes)?;
+    eprintln!("wrote {}", a.output.display());
+    Ok(ExitCode::Success)
+}
+
+fn view(a: ViewArgs) -> Result<ExitCode, Error> {
+    let src = source(&a.source)?;
+    let loaded = crate::view::load(&a.readings, src.as_ref(), a.date, a.flightpath.as_deref())?;
+    for note in &loaded.notes {
+        eprintln!("aqmaps: note: {note}");
+    }
+    write_output(&a.output, crate::view::html(&loaded.map, &loaded.notes).as_bytes())?;
+    eprintln!("wrote {}", a.output.display());
+    Ok(ExitCode::Success)
+}
+
 fn run_batch(a: BatchArgs) -> Result<ExitCode, Error> {
     let src = source(&a.source)?;
     let starts = match (&a.start, &a.starts) {
@@ -430,6 +699,9 @@ fn run_batch(a: BatchArgs) -> Result<ExitCode, Error> {
         jobs: a.jobs,
         out: a.out,
         progress: std::io::stderr().is_terminal(),
+        export: a.export.map(export_format),
+        speed: crate::stats::DEFAULT_SPEED_M_S,
+        render: a.render,
     };
     let summary = batch::run(src.as_ref(), &cfg)?;
     if a.json {
@@ -439,10 +711,20 @@ fn run_batch(a: BatchArgs) -> Result<ExitCode, Error> {
         let low: Vec<String> = summary
             .rows
             .iter()
-            .flat_map(|r| r.low_battery.iter().map(move |(l, _)| format!("{} {l}", r.date)))
+            .flat_map(|r| {
+                r.low_battery.iter().map(move |(l, b)| {
+                    format!(
+                        "  {} from ({}, {}): {l}  (battery {b:.1} %)",
+                        r.date, r.start.y, r.start.x
+                    )
+                })
+            })
             .collect();
         if !low.is_empty() {
-            println!("low batteries      {} visits (see --json for the list)", low.len());
+            println!("sensors needing a new battery ({} visits):", low.len());
+            for line in &low {
+                println!("{line}");
+            }
         }
     }
     Ok(if summary.all_good() { ExitCode::Success } else { ExitCode::CheckFailed })

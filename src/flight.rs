@@ -184,12 +184,14 @@ pub struct FlightBuilder<'w> {
 
 /// Is `p` strictly in reading range of `sensor`, with the safety margin?
 pub fn in_read_range(p: Point, sensor: Point) -> bool {
-    p.dist(sensor) < READ_RANGE - SAFETY
+    const LIMIT: f64 = (READ_RANGE - SAFETY) * (READ_RANGE - SAFETY);
+    p.dist2(sensor) < LIMIT
 }
 
 /// Is `p` strictly within return range of `start`, with the safety margin?
 pub fn in_return_range(p: Point, start: Point) -> bool {
-    p.dist(start) < RETURN_RANGE - SAFETY
+    const LIMIT: f64 = (RETURN_RANGE - SAFETY) * (RETURN_RANGE - SAFETY);
+    p.dist2(start) < LIMIT
 }
 
 impl<'w> FlightBuilder<'w> {

@@ -11,13 +11,17 @@ pub mod batch;
 pub mod check;
 pub mod cli;
 pub mod error;
+pub mod export;
 pub mod flight;
 pub mod geometry;
 pub mod job;
 pub mod plan;
+pub mod render;
 pub mod report;
 pub mod serve;
 pub mod source;
+pub mod stats;
+pub mod view;
 pub mod world;
 
 pub use error::{Error, ExitCode};

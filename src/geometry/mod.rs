@@ -32,7 +32,9 @@ impl Point {
 
     /// Euclidean distance to `other`, in degrees.
     pub fn dist(self, other: Point) -> f64 {
-        (self.x - other.x).hypot(self.y - other.y)
+        // Plain sqrt, not `hypot`: the values here are tiny but far from
+        // underflow, and `hypot` is several times slower.
+        self.dist2(other).sqrt()
     }
 
     /// Squared Euclidean distance to `other`.

@@ -151,15 +151,50 @@ impl Polygon {
         self.on_boundary(p) || self.contains_interior(p)
     }
 
-    /// Does the closed segment `from → to` have any point in common with the
-    /// closed polygon? Crossing, touching a vertex, running along an edge and
-    /// lying wholly inside all count as a hit.
-    pub fn touches_segment(&self, from: Point, to: Point) -> bool {
+    /// A fast conservative filter: false only if the segment certainly
+    /// misses the (slightly enlarged) bounding box. Clips the segment
+    /// against the box's slabs (Liang–Barsky).
+    fn segment_may_meet_bbox(&self, from: Point, to: Point) -> bool {
         if from.x.max(to.x) < self.min.x
             || from.x.min(to.x) > self.max.x
             || from.y.max(to.y) < self.min.y
             || from.y.min(to.y) > self.max.y
         {
+            return false;
+        }
+        // Enlarge the box by a relative hair so rounding in the clipping
+        // can never reject a segment that touches the real box.
+        let pad = 1e-9 * (1.0 + self.max.x.abs().max(self.max.y.abs()));
+        let (dx, dy) = (to.x - from.x, to.y - from.y);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for (d, lo, hi, p) in [
+            (dx, self.min.x - pad, self.max.x + pad, from.x),
+            (dy, self.min.y - pad, self.max.y + pad, from.y),
+        ] {
+            if d == 0.0 {
+                if p < lo || p > hi {
+                    return false;
+                }
+                continue;
+            }
+            let (mut a, mut b) = ((lo - p) / d, (hi - p) / d);
+            if a > b {
+                std::mem::swap(&mut a, &mut b);
+            }
+            t0 = t0.max(a);
+            t1 = t1.min(b);
+            if t0 > t1 {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Does the closed segment `from → to` have any point in common with the
+    /// closed polygon? Crossing, touching a vertex, running along an edge and
+    /// lying wholly inside all count as a hit.
+    pub fn touches_segment(&self, from: Point, to: Point) -> bool {
+        if !self.segment_may_meet_bbox(from, to) {
             return false;
         }
         if self.edges().any(|(a, b)| segments_intersect(from, to, a, b)) {

@@ -8,10 +8,10 @@
 //! only contain legal moves, and a flight never oscillates: each layer is a
 //! fresh ranking of whole partial flights, not a local controller.
 //!
-//! Reading rules, each of which can only help: the next sensor of the
-//! order is read as soon as the drone is in range of it; if it is not in
-//! range but a later unread sensor is, that one is read "on the way" and
-//! dropped from the rest of the order. The flight ends as soon as every
+//! Reading rules: the next sensor of the order is read as soon as the drone
+//! is in range of it (reading early never hurts), and a later unread sensor
+//! in range can be read "on the way" instead and dropped from the rest of
+//! the order; when both are possible both are tried. The flight ends as soon as every
 //! sensor is read and the drone is within return range. Positions within a
 //! small cell (and with the same progress) are merged so the beam stays
 //! diverse. Where in each read disk to read is thereby chosen jointly with
@@ -180,38 +180,45 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
         for (pi, node) in layer.iter().enumerate() {
             for h in Heading::ALL {
                 let to = h.apply(node.pos);
-                if !est.world.move_is_legal(node.pos, to) {
+                if !est.graph.move_is_legal(est.world, node.pos, to) {
                     continue;
                 }
-                let mut next = usize::from(node.next);
-                let mut mask = node.mask;
-                let mut read = 0u16;
-                if next < m && in_read_range(to, sensors[order[next]].position) {
-                    read = order[next] as u16 + 1;
-                    next += 1;
-                    while next < m && next < 64 && mask & (1u64 << next) != 0 {
-                        next += 1;
+                let next = usize::from(node.next);
+                let reads_next = next < m && in_read_range(to, sensors[order[next]].position);
+                let early = if next < m { est.on_the_way(to, next, node.mask) } else { None };
+                // Reading the next sensor, or one further along the order
+                // that is in range now; when both are possible, both are
+                // tried (the other may still be in range after the next move).
+                let mut options: [Option<(usize, u64, u16)>; 2] = [None, None];
+                if reads_next {
+                    let mut k = next + 1;
+                    while k < m && k < 64 && node.mask & (1u64 << k) != 0 {
+                        k += 1;
                     }
-                    mask = if next >= 64 { 0 } else { mask & !((1u64 << next) - 1) };
-                } else if next < m {
-                    if let Some(k) = est.on_the_way(to, next, mask) {
-                        read = order[k] as u16 + 1;
-                        mask |= 1u64 << k;
+                    let mask = if k >= 64 { 0 } else { node.mask & !((1u64 << k) - 1) };
+                    options[0] = Some((k, mask, order[next] as u16 + 1));
+                }
+                if let Some(k) = early {
+                    options[1] = Some((next, node.mask | (1u64 << k), order[k] as u16 + 1));
+                }
+                if options == [None, None] {
+                    options[0] = Some((next, node.mask, 0));
+                }
+                for (next, mask, read) in options.into_iter().flatten() {
+                    let child = Node {
+                        pos: to,
+                        next: next as u16,
+                        mask,
+                        parent: pi as u32,
+                        heading: h.index() as u8,
+                        read,
+                    };
+                    if next == m && in_return_range(to, start) {
+                        layers.push(vec![child]);
+                        return Some(backtrack(&layers));
                     }
+                    cands.push((est.h(to, next, mask), child));
                 }
-                let child = Node {
-                    pos: to,
-                    next: next as u16,
-                    mask,
-                    parent: pi as u32,
-                    heading: h.index() as u8,
-                    read,
-                };
-                if next == m && in_return_range(to, start) {
-                    layers.push(vec![child]);
-                    return Some(backtrack(&layers));
-                }
-                cands.push((est.h(to, next, mask), child));
             }
         }
         if cands.is_empty() {
@@ -230,12 +237,9 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
         seen.clear();
         let mut new_layer = Vec::with_capacity(cfg.width);
         for (_, c) in &cands {
-            let key = (
-                c.next,
-                c.mask,
-                (c.pos.x * inv_cell).floor() as i64,
-                (c.pos.y * inv_cell).floor() as i64,
-            );
+            // Truncating casts, not floor: a consistent cell either way, and
+            // much cheaper.
+            let key = (c.next, c.mask, (c.pos.x * inv_cell) as i64, (c.pos.y * inv_cell) as i64);
             if seen.insert(key) {
                 new_layer.push(*c);
                 if new_layer.len() == cfg.width {

@@ -9,8 +9,10 @@
 //! inside), so its distances never exceed the true obstacle-avoiding
 //! distance (see `bound`).
 
-use crate::geometry::{segments_cross_properly, Point, Rect};
-use crate::world::NoFlyZone;
+use std::cell::Cell;
+
+use crate::geometry::{point_segment_dist, segments_cross_properly, Point, Rect};
+use crate::world::{NoFlyZone, MOVE_LENGTH};
 
 /// How far planning corners are pushed out from the zone's corners.
 const INFLATE: f64 = 2e-5;
@@ -35,6 +37,99 @@ pub struct Geodesic {
     tv: Vec<f64>,
     /// `tt[a * nt + b]`: distance between targets.
     tt: Vec<f64>,
+    /// Speed-ups for the beam search (planning graph only).
+    grid: Grid,
+}
+
+/// Cached answers on grids over the area, to keep the beam search fast.
+/// They change no result: a cached "free" cell is proven free, and the
+/// visibility cache only feeds the ranking estimate.
+#[derive(Clone, Debug)]
+struct Grid {
+    area: Rect,
+    /// Coarse cells: bit `z` set when a move starting in the cell could
+    /// touch zone `z` (all bits set when there are more than 64 zones).
+    near: Vec<u64>,
+    free_nx: usize,
+    /// Fine cells: per target, 0 unknown, 1 the cell centre sees the
+    /// target, 2 it does not.
+    vis: Vec<Cell<u8>>,
+    vis_nx: usize,
+    vis_ny: usize,
+}
+
+const FREE_CELL: f64 = 1e-4;
+/// Largest grid (cells × targets) worth allocating.
+const MAX_GRID_CELLS: f64 = 8e6;
+const VIS_CELL: f64 = 2e-5;
+
+impl Grid {
+    fn new(zones: &[NoFlyZone], area: Rect, targets: usize) -> Grid {
+        // Grids are only for areas the size of the real one; a huge area
+        // (tests, other cities) just goes without the speed-ups.
+        let fits = |cell: f64, per: usize| {
+            let cells = (area.width() / cell).ceil() * (area.height() / cell).ceil();
+            cells.is_finite() && cells * (per.max(1) as f64) <= MAX_GRID_CELLS
+        };
+        let (free_nx, free_ny) = if fits(FREE_CELL, 1) {
+            (
+                (area.width() / FREE_CELL).ceil().max(1.0) as usize,
+                (area.height() / FREE_CELL).ceil().max(1.0) as usize,
+            )
+        } else {
+            (0, 0)
+        };
+        let half_diag = FREE_CELL * std::f64::consts::FRAC_1_SQRT_2;
+        let mut near = vec![u64::MAX; free_nx * free_ny];
+        for j in 0..free_ny {
+            for i in 0..free_nx {
+                let c = Point::new(
+                    area.min_x + (i as f64 + 0.5) * FREE_CELL,
+                    area.min_y + (j as f64 + 0.5) * FREE_CELL,
+                );
+                // Every point of the cell is within half_diag of c; a move
+                // from it stays within MOVE_LENGTH of that point. A margin
+                // of 1 % covers rounding.
+                let need = (half_diag + MOVE_LENGTH) * 1.01;
+                if zones.len() > 64 {
+                    continue;
+                }
+                let mut bits = 0u64;
+                for (k, z) in zones.iter().enumerate() {
+                    let close = z.polygon.contains_closed(c)
+                        || z.polygon.edges().any(|(a, b)| point_segment_dist(c, a, b) <= need);
+                    if close {
+                        bits |= 1u64 << k;
+                    }
+                }
+                near[j * free_nx + i] = bits;
+            }
+        }
+        let (vis_nx, vis_ny) = if fits(VIS_CELL, targets) {
+            (
+                (area.width() / VIS_CELL).ceil().max(1.0) as usize,
+                (area.height() / VIS_CELL).ceil().max(1.0) as usize,
+            )
+        } else {
+            (0, 0)
+        };
+        let vis = (0..vis_nx * vis_ny * targets).map(|_| Cell::new(0)).collect();
+        Grid { area, near, free_nx, vis, vis_nx, vis_ny }
+    }
+
+    fn cell(&self, p: Point, size: f64, nx: usize, ny: usize) -> Option<(usize, usize)> {
+        let (fx, fy) = ((p.x - self.area.min_x) / size, (p.y - self.area.min_y) / size);
+        // Truncation is floor here: negative offsets are rejected first.
+        (fx >= 0.0 && fy >= 0.0 && (fx as usize) < nx && (fy as usize) < ny)
+            .then_some((fx as usize, fy as usize))
+    }
+
+    /// The zones a move from `p` might touch, as a bit mask.
+    fn near(&self, p: Point) -> u64 {
+        let ny = self.near.len() / self.free_nx.max(1);
+        self.cell(p, FREE_CELL, self.free_nx, ny)
+            .map_or(u64::MAX, |(i, j)| self.near[j * self.free_nx + i])
+    }
 }
 
 /// Is the segment usable under `kind`'s rule?
@@ -169,7 +264,59 @@ impl Geodesic {
                 tt[b * nt + a] = d;
             }
         }
-        Geodesic { kind, verts, targets: targets.to_vec(), tv, tt }
+        let grid = match kind {
+            Kind::Planning => Grid::new(zones, area, nt),
+            Kind::Bound => {
+                Grid { area, near: Vec::new(), free_nx: 0, vis: Vec::new(), vis_nx: 0, vis_ny: 0 }
+            }
+        };
+        Geodesic { kind, verts, targets: targets.to_vec(), tv, tt, grid }
+    }
+
+    /// [`crate::world::World::move_is_legal`] with a shortcut: only the
+    /// zones a move from `from`'s grid cell could reach are tested. Same
+    /// answer, faster (the grid must have been built for `world`'s zones).
+    pub fn move_is_legal(&self, world: &crate::world::World, from: Point, to: Point) -> bool {
+        if !world.area().contains_strictly(to) {
+            return false;
+        }
+        let near = self.grid.near(from);
+        if near == u64::MAX {
+            return world.move_is_legal(from, to);
+        }
+        let zones = world.zones();
+        let mut bits = near;
+        while bits != 0 {
+            let k = bits.trailing_zeros() as usize;
+            if zones[k].polygon.touches_segment(from, to) {
+                return false;
+            }
+            bits &= bits - 1;
+        }
+        true
+    }
+
+    /// Does `p` see target `t` (by the planning rule)? Cached per fine cell
+    /// (decided at the cell's centre), so only an estimate near walls.
+    fn sees(&self, zones: &[NoFlyZone], p: Point, t: usize) -> bool {
+        let g = &self.grid;
+        let Some((i, j)) = g.cell(p, VIS_CELL, g.vis_nx, g.vis_ny) else {
+            return clear(self.kind, zones, p, self.targets[t]);
+        };
+        let slot = &g.vis[(t * g.vis_ny + j) * g.vis_nx + i];
+        match slot.get() {
+            1 => true,
+            2 => false,
+            _ => {
+                let c = Point::new(
+                    g.area.min_x + (i as f64 + 0.5) * VIS_CELL,
+                    g.area.min_y + (j as f64 + 0.5) * VIS_CELL,
+                );
+                let seen = clear(self.kind, zones, c, self.targets[t]);
+                slot.set(if seen { 1 } else { 2 });
+                seen
+            }
+        }
     }
 
     /// Distance between targets `a` and `b` (infinite if disconnected).
@@ -177,13 +324,18 @@ impl Geodesic {
         self.tt[a * self.targets.len() + b]
     }
 
-    /// Distance from any point `p` to target `t`. For the planning graph this
-    /// is exact when `p` sees `t`, and otherwise a good (slightly optimistic)
-    /// estimate: the corner-to-target distances are exact, but whether `p`
-    /// sees the first corner is not checked, to keep it fast.
+    /// Distance from any point `p` to target `t`, an estimate for ranking:
+    /// straight when `p` sees `t` (for the planning graph decided at the
+    /// centre of `p`'s fine grid cell), otherwise via the best corner, whose
+    /// distance to `t` is exact (whether `p` sees that corner is not
+    /// checked, to keep it fast).
     pub fn to_target(&self, zones: &[NoFlyZone], p: Point, t: usize) -> f64 {
         let target = self.targets[t];
-        if clear(self.kind, zones, p, target) {
+        let visible = match self.kind {
+            Kind::Planning => self.sees(zones, p, t),
+            Kind::Bound => clear(self.kind, zones, p, target),
+        };
+        if visible {
             return p.dist(target);
         }
         let nv = self.verts.len();

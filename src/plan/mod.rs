@@ -62,6 +62,10 @@ struct Params {
     tau: f64,
     /// Beam width for the final flights.
     wide: usize,
+    /// Random kicks of the best order, each followed by a short refinement.
+    kicks: usize,
+    /// Beam evaluations allowed per kick.
+    kick_budget: usize,
 }
 
 impl Effort {
@@ -75,6 +79,8 @@ impl Effort {
                 budget: 60,
                 tau: 1.0,
                 wide: 48,
+                kicks: 0,
+                kick_budget: 0,
             },
             Effort::Default => Params {
                 ils_rounds: 1500,
@@ -84,6 +90,8 @@ impl Effort {
                 budget: 400,
                 tau: 2.0,
                 wide: 160,
+                kicks: 0,
+                kick_budget: 0,
             },
             Effort::Max => Params {
                 ils_rounds: 4000,
@@ -93,6 +101,8 @@ impl Effort {
                 budget: 1500,
                 tau: 3.0,
                 wide: 400,
+                kicks: 30,
+                kick_budget: 150,
             },
         }
     }
@@ -222,24 +232,30 @@ fn neighbours(costs: &tour::Costs, order: &[usize], tau: f64) -> Vec<Vec<usize>>
 }
 
 /// Local search on an order with the narrow beam as the objective: take the
-/// first neighbour that flies in fewer moves, until none does or the budget
-/// of beam runs is spent.
+/// first neighbour that flies in fewer moves (or in as many, with a lower
+/// estimated cost), until none does or the budget of beam runs is spent.
 fn refine(
     ctx: &Ctx,
     costs: &tour::Costs,
     order: Vec<usize>,
     moves: usize,
     p: &Params,
-) -> Vec<usize> {
+    budget: usize,
+) -> (Vec<usize>, usize) {
     let (mut cur, mut cur_moves, mut evals) = (order, moves, 0);
     'improve: loop {
+        let base = order_cost(costs, &cur);
         for o in neighbours(costs, &cur, p.tau) {
-            if evals >= p.budget {
+            if evals >= budget {
                 break 'improve;
             }
             evals += 1;
             if let Some(steps) = ctx.fly(&o, p.narrow) {
-                if steps.len() < cur_moves {
+                // Fewer moves, or as many with a better estimate (a walk
+                // on the plateau that cannot cycle: the estimate falls).
+                let better = steps.len() < cur_moves
+                    || (steps.len() == cur_moves && order_cost(costs, &o) < base - 1e-9);
+                if better {
                     cur_moves = steps.len();
                     cur = o;
                     continue 'improve;
@@ -248,7 +264,29 @@ fn refine(
         }
         break;
     }
-    cur
+    (cur, cur_moves)
+}
+
+/// A random kick for an order: reverse a random stretch, or swap two
+/// stretches (a double bridge), so the refinement can leave a local optimum.
+fn kick(order: &[usize], rng: &mut ChaCha8Rng) -> Vec<usize> {
+    use rand::Rng;
+    let m = order.len();
+    let mut o = order.to_vec();
+    if m < 4 {
+        return o;
+    }
+    if rng.gen_bool(0.5) {
+        let len = rng.gen_range(3..=8.min(m));
+        let i = rng.gen_range(0..=m - len);
+        o[i..i + len].reverse();
+    } else {
+        let mut cuts = [rng.gen_range(0..m), rng.gen_range(0..m), rng.gen_range(0..m)];
+        cuts.sort_unstable();
+        let [a, b, c] = cuts;
+        o = [&order[..a], &order[b..c], &order[a..b], &order[c..]].concat();
+    }
+    o
 }
 
 /// The best flight the order search finds for `sensors`, if any beam
@@ -292,11 +330,27 @@ fn search_orders(ctx: &Ctx, sensors: &[usize], p: &Params, seed: u64) -> Option<
         }
     }
     flown.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
-    let mut finals: Vec<Vec<usize>> = flown
+    let mut refined: Vec<(Vec<usize>, usize)> = flown
         .iter()
         .take(p.refine)
-        .map(|(moves, order)| refine(ctx, &costs, order.clone(), *moves, p))
+        .map(|(moves, order)| refine(ctx, &costs, order.clone(), *moves, p, p.budget))
         .collect();
+    // Kicks: perturb the best refined order and refine again; keep what is
+    // no worse (iterated local search with the beam in the loop).
+    if let Some(best_idx) = (0..refined.len()).min_by_key(|&i| refined[i].1) {
+        let (mut best, mut best_moves) = refined[best_idx].clone();
+        for _ in 0..p.kicks {
+            let o = kick(&best, &mut rng);
+            let Some(steps) = ctx.fly(&o, p.narrow) else { continue };
+            let (o, moves) = refine(ctx, &costs, o, steps.len(), p, p.kick_budget);
+            if moves <= best_moves {
+                best = o;
+                best_moves = moves;
+            }
+        }
+        refined.push((best, best_moves));
+    }
+    let mut finals: Vec<Vec<usize>> = refined.into_iter().map(|(o, _)| o).collect();
     finals.extend(flown.iter().skip(p.refine).take(2).map(|(_, o)| o.clone()));
     if finals.is_empty() {
         // No narrow beam finished: give the pool's orders a wide beam.

@@ -65,9 +65,7 @@ impl HttpSource {
                 }
                 Ok(bytes)
             }
-            Err(ureq::Error::Status(404, _)) => {
-                Err((false, "not found (HTTP 404)".into()))
-            }
+            Err(ureq::Error::Status(404, _)) => Err((false, "not found (HTTP 404)".into())),
             Err(ureq::Error::Status(code, _)) => Err((code >= 500, format!("HTTP {code}"))),
             Err(ureq::Error::Transport(t)) => {
                 let text = t.to_string();

@@ -1,2 +1,9 @@
 mod check;
+mod cli;
+mod export;
+mod http;
+mod real_data;
+mod render;
 mod serve;
+mod util;
+mod view;

@@ -1,0 +1,249 @@
+//! Google Earth KML, written with the `kml` crate (which escapes all text
+//! through quick-xml).
+//!
+//! The document holds four folders:
+//! - **Sensors**: one Placemark per sensor of the day (a Point), styled with
+//!   its map marker colour (KML colours are `aabbggrr`), named by its
+//!   What3Words address;
+//! - **Flight**: one Placemark with the flight as a LineString (the start,
+//!   then every move's end point) at the mission altitude above ground;
+//! - **No-fly zones**: one Placemark per zone, a filled Polygon;
+//! - **Confinement area**: one Placemark, an unfilled Polygon (an outline).
+//!
+//! So a day with N sensors and Z zones has N + 1 + Z + 1 Placemarks, of
+//! which N + 1 are the sensors and the flight.
+
+use std::collections::{BTreeSet, HashMap};
+
+use chrono::{Datelike, NaiveDate};
+use kml::types::{
+    AltitudeMode, Coord, Element, Folder, Geometry, Icon, IconStyle, LineString, LineStyle,
+    LinearRing, Placemark, Point as KmlPoint, PolyStyle, Polygon, Style,
+};
+use kml::{Kml, KmlDocument, KmlWriter};
+use quick_xml::events::{BytesDecl, Event};
+
+use super::{ExportOptions, Route};
+use crate::geometry::Point;
+use crate::world::{Reading, World};
+
+/// The KML 2.2 namespace.
+pub const KML_NAMESPACE: &str = "http://www.opengis.net/kml/2.2";
+/// The icon every sensor marker uses (tinted with the marker colour).
+pub const SENSOR_ICON: &str = "https://maps.google.com/mapfiles/kml/shapes/placemark_circle.png";
+
+/// `#rrggbb` → KML `aabbggrr` with the given alpha.
+pub fn kml_colour(rgb: &str, alpha: u8) -> String {
+    let hex = rgb.trim_start_matches('#');
+    let (r, g, b) = (&hex[0..2], &hex[2..4], &hex[4..6]);
+    format!("{alpha:02x}{b}{g}{r}")
+}
+
+fn text(name: &str, content: String) -> Element {
+    Element { name: name.into(), content: Some(content), ..Default::default() }
+}
+
+fn coord(p: Point, z: Option<f64>) -> Coord {
+    Coord::new(p.x, p.y, z)
+}
+
+fn ring(vertices: &[Point]) -> LinearRing {
+    let mut coords: Vec<Coord> = vertices.iter().map(|&p| coord(p, None)).collect();
+    if let Some(&first) = coords.first() {
+        coords.push(first); // KML rings are closed
+    }
+    LinearRing::from(coords)
+}
+
+/// A polygon draped over the terrain.
+fn draped(outer: LinearRing) -> Polygon {
+    Polygon { tessellate: true, ..Polygon::new(outer, Vec::new()) }
+}
+
+/// A Placemark whose `styleUrl` comes before its geometry, as the KML
+/// schema orders them.
+fn placemark(name: String, description: Option<String>, style: &str, geometry: Geometry) -> Kml {
+    Kml::Placemark(Placemark {
+        name: Some(name),
+        description,
+        geometry: Some(geometry),
+        children: vec![text("styleUrl", format!("#{style}"))],
+        ..Default::default()
+    })
+}
+
+fn folder(name: &str, elements: Vec<Kml>) -> Kml {
+    Kml::Folder(Folder { name: Some(name.into()), elements, ..Default::default() })
+}
+
+fn style(id: String) -> Style {
+    Style { id: Some(id), ..Default::default() }
+}
+
+fn marker_style_id(colour: &str) -> String {
+    format!("marker-{}", colour.trim_start_matches('#'))
+}
+
+/// Renders the KML document.
+pub fn render(
+    route: &Route,
+    world: &World,
+    date: NaiveDate,
+    options: &ExportOptions,
+) -> Result<Vec<u8>, String> {
+    let title = format!("aqmaps flight {:02}-{:02}-{:04}", date.day(), date.month(), date.year());
+    let mut elements: Vec<Kml> = vec![
+        Kml::Element(text("name", title)),
+        Kml::Element(text(
+            "description",
+            format!(
+                "{} moves from ({}, {}) at {} m above the start; {} of {} sensors read.",
+                route.legs.len(),
+                route.start.y,
+                route.start.x,
+                options.altitude_m,
+                world.sensors().iter().enumerate().filter(|(i, _)| route.was_read(*i)).count(),
+                world.sensors().len()
+            ),
+        )),
+    ];
+
+    // Styles: one per marker colour in use, then the flight, zones and area.
+    let markers: Vec<_> =
+        world.sensors().iter().enumerate().map(|(i, s)| s.marker(route.was_read(i))).collect();
+    let colours: BTreeSet<&str> = markers.iter().map(|m| m.colour()).collect();
+    for c in &colours {
+        elements.push(Kml::Style(Style {
+            icon: Some(IconStyle {
+                color: kml_colour(c, 0xff),
+                icon: Icon { href: SENSOR_ICON.into(), attrs: HashMap::new() },
+                ..Default::default()
+            }),
+            ..style(marker_style_id(c))
+        }));
+    }
+    elements.push(Kml::Style(Style {
+        line: Some(LineStyle {
+            color: kml_colour("#0050ff", 0xff),
+            width: 3.0,
+            ..Default::default()
+        }),
+        ..style("flight".into())
+    }));
+    elements.push(Kml::Style(Style {
+        line: Some(LineStyle {
+            color: kml_colour("#ff0000", 0xff),
+            width: 2.0,
+            ..Default::default()
+        }),
+        poly: Some(PolyStyle { color: kml_colour("#ff0000", 0x60), ..Default::default() }),
+        ..style("no-fly-zone".into())
+    }));
+    elements.push(Kml::Style(Style {
+        line: Some(LineStyle {
+            color: kml_colour("#ffff00", 0xff),
+            width: 2.0,
+            ..Default::default()
+        }),
+        poly: Some(PolyStyle { fill: false, outline: true, ..Default::default() }),
+        ..style("confinement".into())
+    }));
+
+    let sensors = world
+        .sensors()
+        .iter()
+        .zip(&markers)
+        .enumerate()
+        .map(|(i, (s, m))| {
+            let reading = match &s.reading {
+                Reading::Value(v) => v.to_string(),
+                Reading::Missing(t) => t.clone(),
+            };
+            let description = format!(
+                "{}; reading {reading}; battery {} %; marker {}{}",
+                if route.was_read(i) { "read" } else { "not visited" },
+                s.battery,
+                m.colour(),
+                m.symbol().map_or(String::new(), |sym| format!(" ({sym})")),
+            );
+            placemark(
+                s.location.clone(),
+                Some(description),
+                &marker_style_id(m.colour()),
+                Geometry::Point(KmlPoint::new(s.position.x, s.position.y, None)),
+            )
+        })
+        .collect();
+    elements.push(folder("Sensors", sensors));
+
+    let line = LineString {
+        coords: route.positions().iter().map(|&p| coord(p, Some(options.altitude_m))).collect(),
+        altitude_mode: AltitudeMode::RelativeToGround,
+        ..Default::default()
+    };
+    elements.push(folder(
+        "Flight",
+        vec![placemark(
+            format!("Flight ({} moves)", route.legs.len()),
+            None,
+            "flight",
+            Geometry::LineString(line),
+        )],
+    ));
+
+    let zones = world
+        .zones()
+        .iter()
+        .map(|z| {
+            placemark(
+                z.name.clone(),
+                Some("no-fly zone".into()),
+                "no-fly-zone",
+                Geometry::Polygon(draped(ring(z.polygon.vertices()))),
+            )
+        })
+        .collect();
+    elements.push(folder("No-fly zones", zones));
+
+    let a = world.area();
+    let outline = [
+        Point::new(a.min_x, a.min_y),
+        Point::new(a.max_x, a.min_y),
+        Point::new(a.max_x, a.max_y),
+        Point::new(a.min_x, a.max_y),
+    ];
+    elements.push(folder(
+        "Confinement area",
+        vec![placemark(
+            "Confinement area".into(),
+            Some("the drone must stay strictly inside".into()),
+            "confinement",
+            Geometry::Polygon(draped(ring(&outline))),
+        )],
+    ));
+
+    let document = Kml::KmlDocument(KmlDocument {
+        attrs: HashMap::from([("xmlns".to_string(), KML_NAMESPACE.to_string())]),
+        elements: vec![Kml::Document { attrs: HashMap::new(), elements }],
+        ..Default::default()
+    });
+    let mut bytes = Vec::new();
+    let mut xml = quick_xml::Writer::new_with_indent(&mut bytes, b' ', 2);
+    xml.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
+        .map_err(|e| e.to_string())?;
+    KmlWriter::<_, f64>::new(xml).write(&document).map_err(|e| e.to_string())?;
+    bytes.push(b'\n');
+    Ok(bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn colours_are_alpha_blue_green_red() {
+        assert_eq!(kml_colour("#ff8000", 0xff), "ff0080ff");
+        assert_eq!(kml_colour("#00ff00", 0x60), "6000ff00");
+        assert_eq!(kml_colour("#aaaaaa", 0xff), "ffaaaaaa");
+    }
+}

@@ -1,0 +1,121 @@
+//! The real-data suite: every day of 2020–2021 from the markers' start, and
+//! the 24 days DD=MM from the spec's example start, flown by the library,
+//! checked by our referee, written, and re-checked by the independent
+//! Python referee `../shared/tools/validate.py`.
+//!
+//! Slow (a few minutes): it runs in CI (where `CI` is set, and where the
+//! data missing is a failure) or with `AQMAPS_SLOW_TESTS=1`.
+
+use std::path::Path;
+use std::process::Command;
+
+use aqmaps::geometry::Point;
+use aqmaps::job::{self, Job};
+use aqmaps::plan::Effort;
+use aqmaps::source::DirSource;
+use chrono::{Datelike, NaiveDate};
+use rayon::prelude::*;
+
+use crate::util::{shared, slow_tests_enabled, webserver};
+
+/// Flies every date from `start`, asserts each flight is legal, complete
+/// and above its lower bound, writes the reports into `out`; returns moves.
+fn fly_all(web: &Path, dates: &[NaiveDate], start: Point, out: &Path) -> Vec<usize> {
+    let src = DirSource::new(web).unwrap();
+    dates
+        .par_iter()
+        .map(|&date| {
+            let job = Job { date, start, seed: 5678, effort: Effort::Default };
+            let o = job::run(&src, job).unwrap_or_else(|e| panic!("{date}: {e}"));
+            let r = &o.report;
+            assert!(
+                r.legal(),
+                "{date}: illegal: {:?}",
+                r.violations.first().map(|v| v.to_string())
+            );
+            assert_eq!(r.sensors_read, 33, "{date}: read {} sensors", r.sensors_read);
+            assert!(r.returned, "{date}: did not return");
+            let bound = o.plan.lower_bound.expect("a bound");
+            assert!(
+                bound <= r.moves,
+                "{date}: lower bound {bound} above the {} moves flown",
+                r.moves
+            );
+            job::write_reports(out, &o).unwrap();
+            r.moves
+        })
+        .collect()
+}
+
+/// Runs the Python referee over a whole directory of outputs.
+fn referee(web: &Path, out: &Path, start: Point, dates: &[NaiveDate]) {
+    let Some(validate) = shared("tools/validate.py") else { return };
+    let list: Vec<String> = dates.iter().map(|d| d.to_string()).collect();
+    let res = Command::new("python3")
+        .arg(validate)
+        .args(["--data", web.to_str().unwrap(), "--dir", out.to_str().unwrap()])
+        .args([
+            "--start",
+            &format!("{},{}", start.y, start.x),
+            "--dates",
+            &list.join(","),
+            "--json",
+        ])
+        .output()
+        .expect("python3 runs");
+    let text = String::from_utf8_lossy(&res.stdout);
+    assert_eq!(
+        res.status.code(),
+        Some(0),
+        "validate.py refused some flights: {}",
+        &text[..text.len().min(3000)]
+    );
+}
+
+#[test]
+fn every_real_day_from_the_markers_start_is_legal_complete_and_returned() {
+    if !slow_tests_enabled() {
+        eprintln!("note: slow real-data suite skipped (set AQMAPS_SLOW_TESTS=1)");
+        return;
+    }
+    let Some(web) = webserver() else { return };
+    let start = Point::new(-3.188396, 55.944425);
+    let from = NaiveDate::from_ymd_opt(2020, 1, 1).unwrap();
+    let to = NaiveDate::from_ymd_opt(2021, 12, 31).unwrap();
+    let dates: Vec<NaiveDate> = from.iter_days().take_while(|d| *d <= to).collect();
+    assert_eq!(dates.len(), 731);
+    let out = tempfile::tempdir().unwrap();
+    let moves = fly_all(&web, &dates, start, out.path());
+    referee(&web, out.path(), start, &dates);
+    let mean = moves.iter().sum::<usize>() as f64 / moves.len() as f64;
+    let max = *moves.iter().max().unwrap();
+    eprintln!("731 days: mean {mean:.2} moves, max {max}");
+    // Quality ratchet (issue 4's bar is mean <= 73.5 and max <= 85).
+    assert!(max <= 85, "a day needs {max} moves");
+    let dd_mm: Vec<usize> = dates
+        .iter()
+        .zip(&moves)
+        .filter(|(d, _)| d.year() == 2020 && d.day() == d.month())
+        .map(|(_, &m)| m)
+        .collect();
+    let mean12 = dd_mm.iter().sum::<usize>() as f64 / 12.0;
+    eprintln!("12 days DD=MM of 2020: mean {mean12:.2} moves");
+    assert!(mean12 <= 80.0, "mean {mean12} on the 12 DD=MM days");
+}
+
+#[test]
+fn the_24_dd_mm_days_from_the_spec_start() {
+    if !slow_tests_enabled() {
+        eprintln!("note: slow real-data suite skipped (set AQMAPS_SLOW_TESTS=1)");
+        return;
+    }
+    let Some(web) = webserver() else { return };
+    let start = Point::new(-3.1878, 55.9444);
+    let dates: Vec<NaiveDate> = [2020, 2021]
+        .iter()
+        .flat_map(|&y| (1..=12).map(move |m| NaiveDate::from_ymd_opt(y, m, m).unwrap()))
+        .collect();
+    let out = tempfile::tempdir().unwrap();
+    fly_all(&web, &dates, start, out.path());
+    referee(&web, out.path(), start, &dates);
+}
