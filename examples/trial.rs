@@ -25,7 +25,8 @@ fn main() {
     for d in &dates {
         let day = load_day(&src, *d).expect("day loads");
         let t0 = Instant::now();
-        let p = plan(&day.world, start, &PlanConfig { seed: 5678, effort }).expect("plans");
+        let seed = std::env::var("SEED").ok().and_then(|v| v.parse().ok()).unwrap_or(5678);
+        let p = plan(&day.world, start, &PlanConfig { seed, effort }).expect("plans");
         let dt = t0.elapsed().as_secs_f64();
         let m = p.flight.moves().len();
         let lb = p.lower_bound.unwrap_or(0);

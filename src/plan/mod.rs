@@ -20,6 +20,7 @@
 
 pub mod beam;
 pub mod bound;
+pub mod diskpath;
 pub mod fallback;
 pub mod graph;
 pub mod tour;
@@ -52,6 +53,8 @@ struct Params {
     ils_rounds: usize,
     /// Distinct orders kept in the pool.
     pool: usize,
+    /// Orders in the pool differ in at least this many edges.
+    diversity: usize,
     /// Beam width for evaluating an order.
     narrow: usize,
     /// How many of the best orders are refined with the beam in the loop.
@@ -66,6 +69,10 @@ struct Params {
     kicks: usize,
     /// Beam evaluations allowed per kick.
     kick_budget: usize,
+    /// Independent runs of the whole order search (the first unperturbed).
+    restarts: usize,
+    /// Relative noise on the tour costs of the extra runs.
+    noise: f64,
 }
 
 impl Effort {
@@ -74,6 +81,7 @@ impl Effort {
             Effort::Fast => Params {
                 ils_rounds: 300,
                 pool: 2,
+                diversity: 1,
                 narrow: 6,
                 refine: 1,
                 budget: 60,
@@ -81,10 +89,13 @@ impl Effort {
                 wide: 48,
                 kicks: 0,
                 kick_budget: 0,
+                restarts: 1,
+                noise: 0.0,
             },
             Effort::Default => Params {
                 ils_rounds: 1500,
                 pool: 4,
+                diversity: 4,
                 narrow: 6,
                 refine: 2,
                 budget: 400,
@@ -92,17 +103,17 @@ impl Effort {
                 wide: 160,
                 kicks: 0,
                 kick_budget: 0,
+                restarts: 1,
+                noise: 0.0,
             },
+            // Max is Default plus kicks and restarts, each of which can only
+            // add candidates: it is never worse than Default.
             Effort::Max => Params {
-                ils_rounds: 4000,
-                pool: 16,
-                narrow: 8,
-                refine: 6,
-                budget: 1500,
-                tau: 3.0,
-                wide: 400,
-                kicks: 30,
-                kick_budget: 150,
+                kicks: 10,
+                kick_budget: 80,
+                restarts: 4,
+                noise: 0.15,
+                ..Effort::Default.params()
             },
         }
     }
@@ -164,6 +175,20 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
+    /// The relaxed (continuous) length of a flight along `order`, in moves.
+    fn relaxed(&self, order: &[usize]) -> f64 {
+        let centres: Vec<Point> = order.iter().map(|&i| self.world.sensors()[i].position).collect();
+        let r = crate::world::READ_RANGE * 0.9;
+        diskpath::length(
+            self.start,
+            &centres,
+            r,
+            crate::world::RETURN_RANGE,
+            crate::world::MOVE_LENGTH,
+            4,
+        ) / crate::world::MOVE_LENGTH
+    }
+
     fn fly(&self, order: &[usize], width: usize) -> Option<Vec<Step>> {
         let est = Estimates::new(self.world, self.graph, order, self.start_target);
         let cfg = BeamConfig { width, cell: 2.0e-5, max_moves: MAX_MOVES };
@@ -186,7 +211,7 @@ fn order_cost(costs: &tour::Costs, order: &[usize]) -> f64 {
 
 /// Or-opt and 2-opt neighbours of `order` that the estimate says are at
 /// most `tau` worse, most promising first.
-fn neighbours(costs: &tour::Costs, order: &[usize], tau: f64) -> Vec<Vec<usize>> {
+fn neighbours(ctx: &Ctx, costs: &tour::Costs, order: &[usize], tau: f64) -> Vec<Vec<usize>> {
     let base = order_cost(costs, order);
     let m = order.len();
     let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
@@ -226,6 +251,11 @@ fn neighbours(costs: &tour::Costs, order: &[usize], tau: f64) -> Vec<Vec<usize>>
             }
         }
     }
+    // Rank the survivors by the relaxed path length, which knows that a
+    // read point serves two legs.
+    for (key, o) in &mut out {
+        *key = ctx.relaxed(o);
+    }
     out.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
     out.dedup_by(|a, b| a.1 == b.1);
     out.into_iter().map(|(_, o)| o).collect()
@@ -244,8 +274,8 @@ fn refine(
 ) -> (Vec<usize>, usize) {
     let (mut cur, mut cur_moves, mut evals) = (order, moves, 0);
     'improve: loop {
-        let base = order_cost(costs, &cur);
-        for o in neighbours(costs, &cur, p.tau) {
+        let base = ctx.relaxed(&cur);
+        for o in neighbours(ctx, costs, &cur, p.tau) {
             if evals >= budget {
                 break 'improve;
             }
@@ -254,7 +284,7 @@ fn refine(
                 // Fewer moves, or as many with a better estimate (a walk
                 // on the plateau that cannot cycle: the estimate falls).
                 let better = steps.len() < cur_moves
-                    || (steps.len() == cur_moves && order_cost(costs, &o) < base - 1e-9);
+                    || (steps.len() == cur_moves && ctx.relaxed(&o) < base - 1e-9);
                 if better {
                     cur_moves = steps.len();
                     cur = o;
@@ -291,23 +321,33 @@ fn kick(order: &[usize], rng: &mut ChaCha8Rng) -> Vec<usize> {
 
 /// The best flight the order search finds for `sensors`, if any beam
 /// finishes.
-fn search_orders(ctx: &Ctx, sensors: &[usize], p: &Params, seed: u64) -> Option<Vec<Step>> {
+fn search_orders(
+    ctx: &Ctx,
+    sensors: &[usize],
+    p: &Params,
+    seed: u64,
+    noise: f64,
+) -> Option<Vec<Step>> {
     if sensors.is_empty() {
         return None;
     }
     // Node 0 is the start, node k + 1 is sensors[k]; costs are symmetric
     // estimates of moves (see `beam::leg_estimate`).
     let target = |node: usize| if node == 0 { ctx.start_target } else { sensors[node - 1] };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    // With `noise` > 0 the pool is built on randomly perturbed costs, so
+    // different seeds explore different orders (used by restarts).
     let node_costs = tour::Costs::new(sensors.len() + 1, |i, j| {
+        use rand::Rng;
         let d = ctx.graph.between(target(i), target(j));
-        if i == 0 || j == 0 {
-            beam::ret_estimate(d)
+        let c = if i == 0 || j == 0 { beam::ret_estimate(d) } else { beam::leg_estimate(d) };
+        if noise > 0.0 {
+            c * (1.0 + noise * rng.gen_range(-1.0..1.0))
         } else {
-            beam::leg_estimate(d)
+            c
         }
     });
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let pool = tour::best_tours(&node_costs, p.ils_rounds, p.pool, &mut rng);
+    let pool = tour::best_tours(&node_costs, p.ils_rounds, p.pool, p.diversity, &mut rng);
     // Orders as sensor indices; costs indexed by sensor index + 1.
     let n = ctx.world.sensors().len();
     let costs = tour::Costs::new(n + 1, |i, j| {
@@ -373,6 +413,22 @@ fn search_orders(ctx: &Ctx, sensors: &[usize], p: &Params, seed: u64) -> Option<
     best
 }
 
+/// The order search, plus `p.restarts - 1` more runs on randomly perturbed
+/// costs with seeds derived from `seed`; the shortest flight wins (the
+/// first on ties, so more restarts never make a flight longer).
+fn restarts(ctx: &Ctx, sensors: &[usize], p: &Params, seed: u64) -> Option<Vec<Step>> {
+    let mut best = search_orders(ctx, sensors, p, seed, 0.0);
+    for r in 1..p.restarts as u64 {
+        let sub = seed ^ r.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        if let Some(steps) = search_orders(ctx, sensors, p, sub, p.noise) {
+            if best.as_ref().is_none_or(|b| steps.len() < b.len()) {
+                best = Some(steps);
+            }
+        }
+    }
+    best
+}
+
 /// Plans the flight for `world` from `start`.
 pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanError> {
     // Refuse a bad start before anything else.
@@ -386,7 +442,7 @@ pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanE
     let all: Vec<usize> = (0..n).collect();
     let mut warnings = Vec::new();
     let mut wanted = all.clone();
-    let steps = match search_orders(&ctx, &all, &p, cfg.seed) {
+    let steps = match restarts(&ctx, &all, &p, cfg.seed) {
         Some(steps) => steps,
         None => {
             let reach = fallback::reachable(world, start);
@@ -397,8 +453,7 @@ pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanE
                     reason: "no position within 0.0002 of it can be reached by legal moves".into(),
                 });
             }
-            let retry =
-                if wanted.len() < n { search_orders(&ctx, &wanted, &p, cfg.seed) } else { None };
+            let retry = if wanted.len() < n { restarts(&ctx, &wanted, &p, cfg.seed) } else { None };
             match retry {
                 Some(steps) => steps,
                 None => fallback::greedy(world, start, &wanted).ok_or(PlanError::Stuck)?,

@@ -193,12 +193,32 @@ fn nearest_neighbour(costs: &Costs) -> Vec<usize> {
     tour
 }
 
+/// How many edges of tour `a` are not in tour `b` (both closed tours over
+/// the same nodes).
+pub fn edge_difference(a: &[usize], b: &[usize]) -> usize {
+    let n = b.len();
+    let mut next = vec![usize::MAX; n.max(a.iter().copied().max().map_or(0, |m| m + 1))];
+    let mut prev = next.clone();
+    for i in 0..n {
+        next[b[i]] = b[(i + 1) % n];
+        prev[b[i]] = b[(i + n - 1) % n];
+    }
+    (0..a.len())
+        .filter(|&i| {
+            let (x, y) = (a[i], a[(i + 1) % a.len()]);
+            next[x] != y && prev[x] != y
+        })
+        .count()
+}
+
 /// Runs iterated local search for `iterations` rounds and returns up to
-/// `keep` distinct tours (canonical form), cheapest first.
+/// `keep` tours (canonical form), cheapest first, each differing from the
+/// others in at least `min_diff` edges.
 pub fn best_tours(
     costs: &Costs,
     iterations: usize,
     keep: usize,
+    min_diff: usize,
     rng: &mut ChaCha8Rng,
 ) -> Vec<(f64, Vec<usize>)> {
     let n = costs.len();
@@ -207,7 +227,13 @@ pub fn best_tours(
         let mut t = tour.to_vec();
         canonical(&mut t);
         let cost = costs.tour_cost(&t);
-        if pool.iter().any(|(_, p)| *p == t) {
+        // Keep the pool diverse: a tour that shares almost all its edges
+        // with a pooled one replaces it only if cheaper.
+        if let Some(k) = pool.iter().position(|(_, p)| edge_difference(p, &t) < min_diff) {
+            if cost < pool[k].0 - 1e-9 {
+                pool[k] = (cost, t);
+                pool.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+            }
             return;
         }
         pool.push((cost, t));
@@ -262,7 +288,7 @@ mod tests {
             .collect();
         let costs = points_costs(&pts);
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let best = best_tours(&costs, 50, 3, &mut rng);
+        let best = best_tours(&costs, 50, 3, 1, &mut rng);
         let optimum = 12.0 * 2.0 * (std::f64::consts::PI / 12.0).sin();
         assert!((best[0].0 - optimum).abs() < 1e-9, "{} vs {optimum}", best[0].0);
         assert!(best.windows(2).all(|w| w[0].0 <= w[1].0));
@@ -283,8 +309,8 @@ mod tests {
         let pts: Vec<(f64, f64)> =
             (0..30).map(|i| (((i * 37) % 101) as f64, ((i * 53) % 97) as f64)).collect();
         let costs = points_costs(&pts);
-        let a = best_tours(&costs, 100, 4, &mut ChaCha8Rng::seed_from_u64(7));
-        let b = best_tours(&costs, 100, 4, &mut ChaCha8Rng::seed_from_u64(7));
+        let a = best_tours(&costs, 100, 4, 3, &mut ChaCha8Rng::seed_from_u64(7));
+        let b = best_tours(&costs, 100, 4, 3, &mut ChaCha8Rng::seed_from_u64(7));
         assert_eq!(a, b);
     }
 }
