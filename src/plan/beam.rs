@@ -17,7 +17,7 @@
 //! diverse. Where in each read disk to read is thereby chosen jointly with
 //! the legs that follow.
 
-use std::collections::HashSet;
+use rustc_hash::FxHashSet;
 
 use super::graph::Geodesic;
 use crate::flight::{in_read_range, in_return_range, Heading};
@@ -172,7 +172,7 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
     let root = Node { pos: start, next: 0, mask: 0, parent: u32::MAX, heading: 0, read: 0 };
     let mut layers: Vec<Vec<Node>> = vec![vec![root]];
     let mut cands: Vec<(f64, Node)> = Vec::with_capacity(cfg.width * 36);
-    let mut seen: HashSet<(u16, u64, i64, i64)> = HashSet::with_capacity(cfg.width * 2);
+    let mut seen: FxHashSet<(u16, u64, i64, i64)> = FxHashSet::default();
     let inv_cell = 1.0 / cfg.cell;
     for _depth in 0..max_moves {
         let layer = layers.last()?;
@@ -229,10 +229,11 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
             cands.select_nth_unstable_by(keep - 1, |a, b| a.0.total_cmp(&b.0));
             cands.truncate(keep);
         }
-        cands.sort_by(|a, b| {
+        cands.sort_unstable_by(|a, b| {
             a.0.total_cmp(&b.0)
                 .then(a.1.parent.cmp(&b.1.parent))
                 .then(a.1.heading.cmp(&b.1.heading))
+                .then(a.1.read.cmp(&b.1.read))
         });
         seen.clear();
         let mut new_layer = Vec::with_capacity(cfg.width);

@@ -93,7 +93,7 @@ impl Effort {
                 noise: 0.0,
             },
             Effort::Default => Params {
-                ils_rounds: 1500,
+                ils_rounds: 600,
                 pool: 4,
                 diversity: 4,
                 narrow: 6,
@@ -442,7 +442,13 @@ pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanE
     let all: Vec<usize> = (0..n).collect();
     let mut warnings = Vec::new();
     let mut wanted = all.clone();
-    let steps = match restarts(&ctx, &all, &p, cfg.seed) {
+    // A move reads at most one sensor, so more than MAX_MOVES sensors can
+    // never all be read: the order search could only fail, slowly (minutes
+    // for 1000 sensors). Such days go straight to the fallback, which reads
+    // as many as fit and warns about the rest.
+    let searchable = |sensors: &[usize]| sensors.len() <= MAX_MOVES;
+    let first = if searchable(&all) { restarts(&ctx, &all, &p, cfg.seed) } else { None };
+    let steps = match first {
         Some(steps) => steps,
         None => {
             let reach = fallback::reachable(world, start);
@@ -453,7 +459,11 @@ pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanE
                     reason: "no position within 0.0002 of it can be reached by legal moves".into(),
                 });
             }
-            let retry = if wanted.len() < n { restarts(&ctx, &wanted, &p, cfg.seed) } else { None };
+            let retry = if wanted.len() < n && searchable(&wanted) {
+                restarts(&ctx, &wanted, &p, cfg.seed)
+            } else {
+                None
+            };
             match retry {
                 Some(steps) => steps,
                 None => fallback::greedy(world, start, &wanted).ok_or(PlanError::Stuck)?,
