@@ -21,10 +21,8 @@ use crate::source::DataSource;
 /// What to run.
 #[derive(Clone, Debug)]
 pub struct BatchConfig {
-    /// First day (inclusive).
-    pub from: NaiveDate,
-    /// Last day (inclusive).
-    pub to: NaiveDate,
+    /// The days to fly (see [`dates`] for a range).
+    pub dates: Vec<NaiveDate>,
     /// The starts; every day is flown from each.
     pub starts: Vec<Point>,
     /// Planner seed.
@@ -285,10 +283,10 @@ pub fn run(source: &dyn DataSource, cfg: &BatchConfig) -> Result<Summary, Error>
     if cfg.starts.is_empty() {
         return Err(Error::Usage("no start positions given".into()));
     }
-    if cfg.to < cfg.from {
-        return Err(Error::Usage(format!("--to {} is before --from {}", cfg.to, cfg.from)));
+    if cfg.dates.is_empty() {
+        return Err(Error::Usage("no days to fly".into()));
     }
-    let days = dates(cfg.from, cfg.to);
+    let days = &cfg.dates;
     let pairs: Vec<(NaiveDate, Point)> =
         days.iter().flat_map(|&d| cfg.starts.iter().map(move |&s| (d, s))).collect();
     let many = cfg.starts.len() > 1;

@@ -161,11 +161,14 @@ struct CheckArgs {
 #[derive(Debug, Args)]
 struct BatchArgs {
     /// First day, YYYY-MM-DD.
-    #[arg(long, value_parser = parse_date)]
-    from: NaiveDate,
+    #[arg(long, value_parser = parse_date, requires = "to", required_unless_present = "dates")]
+    from: Option<NaiveDate>,
     /// Last day (inclusive), YYYY-MM-DD.
-    #[arg(long, value_parser = parse_date)]
-    to: NaiveDate,
+    #[arg(long, value_parser = parse_date, requires = "from")]
+    to: Option<NaiveDate>,
+    /// Instead of a range: a comma-separated list of days, YYYY-MM-DD,...
+    #[arg(long, value_delimiter = ',', value_parser = parse_date, conflicts_with_all = ["from", "to"])]
+    dates: Vec<NaiveDate>,
     /// One start position LAT,LON for every day.
     #[arg(long, value_parser = parse_start, allow_hyphen_values = true, conflicts_with = "starts", required_unless_present = "starts")]
     start: Option<Point>,
@@ -690,9 +693,15 @@ fn run_batch(a: BatchArgs) -> Result<ExitCode, Error> {
         (None, Some(path)) => parse_starts_file(&read_text(path)?, path)?,
         (None, None) => return Err(Error::Usage("give --start or --starts".into())),
     };
+    let dates = match (a.from, a.to) {
+        (Some(from), Some(to)) if to < from => {
+            return Err(Error::Usage(format!("--to {to} is before --from {from}")));
+        }
+        (Some(from), Some(to)) => batch::dates(from, to),
+        _ => a.dates.clone(),
+    };
     let cfg = BatchConfig {
-        from: a.from,
-        to: a.to,
+        dates,
         starts,
         seed: a.seed,
         effort: effort(a.effort),
