@@ -187,10 +187,17 @@ pub fn lower_bound(world: &World, start: Point, sensors: &[usize]) -> usize {
         return 1;
     }
     let cost = leg_costs(world, start, sensors);
+    if cost.len() <= BRUTE_FORCE_NODES {
+        // Small enough to find the cheapest tour itself.
+        return brute_force_tour(&cost) as usize + 1;
+    }
     let hk = held_karp(&cost);
     // Costs are integers: the cheapest tour is at least the ceiling.
     (hk - 1e-6).ceil().max(0.0) as usize + 1
 }
+
+/// Up to this many nodes (start included) the relaxation is solved exactly.
+pub const BRUTE_FORCE_NODES: usize = 8;
 
 /// The cheapest tour of the relaxation by brute force (tiny worlds only;
 /// used by the tests to check `held_karp`).
@@ -226,6 +233,78 @@ fn permute(v: &mut Vec<usize>, k: usize, f: &mut impl FnMut(&[usize])) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::Polygon;
+    use crate::plan::{plan, Effort, PlanConfig};
+    use crate::world::{NoFlyZone, Reading, Sensor, CONFINEMENT};
+
+    fn tiny_world(points: &[(f64, f64)], wall: bool) -> World {
+        let sensors = points
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, y))| Sensor {
+                location: format!("s.n.{i}"),
+                position: Point::new(x, y),
+                battery: 50.0,
+                reading: Reading::Value(10.0),
+            })
+            .collect();
+        let zones = if wall {
+            let w = Polygon::new(&[
+                Point::new(-3.1890, 55.9436),
+                Point::new(-3.1888, 55.9436),
+                Point::new(-3.1888, 55.9452),
+                Point::new(-3.1890, 55.9452),
+            ])
+            .unwrap();
+            vec![NoFlyZone { name: "wall".into(), polygon: w }]
+        } else {
+            vec![]
+        };
+        World::new(sensors, zones, CONFINEMENT).unwrap()
+    }
+
+    #[test]
+    fn on_tiny_worlds_the_bound_is_the_relaxations_optimum_and_below_the_flight() {
+        let start = Point::new(-3.1900, 55.9444);
+        let layouts: [&[(f64, f64)]; 3] = [
+            &[(-3.1880, 55.9444)],
+            &[(-3.1880, 55.9440), (-3.1870, 55.9450), (-3.1910, 55.9430)],
+            &[
+                (-3.1880, 55.9440),
+                (-3.1870, 55.9450),
+                (-3.1910, 55.9430),
+                (-3.1895, 55.9445),
+                (-3.1860, 55.9435),
+            ],
+        ];
+        for wall in [false, true] {
+            for pts in layouts {
+                let w = tiny_world(pts, wall);
+                let all: Vec<usize> = (0..pts.len()).collect();
+                let cost = leg_costs(&w, start, &all);
+                let bound = lower_bound(&w, start, &all);
+                assert_eq!(bound, brute_force_tour(&cost) as usize + 1);
+                assert!(held_karp(&cost) <= brute_force_tour(&cost) as f64 + 1e-6);
+                let p = plan(&w, start, &PlanConfig { seed: 1, effort: Effort::Default }).unwrap();
+                assert_eq!(p.flight.reads(), pts.len());
+                assert!(
+                    bound <= p.flight.moves().len(),
+                    "bound {bound} > {} moves",
+                    p.flight.moves().len()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_wall_raises_the_bound() {
+        // Going round the wall is longer than flying through it.
+        let start = Point::new(-3.1900, 55.9444);
+        let pts = [(-3.1878, 55.9444)];
+        let open = lower_bound(&tiny_world(&pts, false), start, &[0]);
+        let walled = lower_bound(&tiny_world(&pts, true), start, &[0]);
+        assert!(walled > open, "{walled} vs {open}");
+    }
 
     #[test]
     #[allow(clippy::needless_range_loop)]
