@@ -1,3 +1,5 @@
+//! Unit tests for the geometry predicates: touching, running along, slivers, ulps.
+
 use super::*;
 
 fn p(x: f64, y: f64) -> Point {

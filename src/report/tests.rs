@@ -1,3 +1,5 @@
+//! Unit tests for the report writers: formats, and parsing back what is written.
+
 use super::*;
 use crate::flight::{FlightBuilder, Heading};
 use crate::geometry::Point;
