@@ -98,7 +98,7 @@ impl Effort {
                 diversity: 4,
                 narrow: 6,
                 refine: 2,
-                budget: 400,
+                budget: 200,
                 tau: 2.0,
                 wide: 160,
                 kicks: 0,
