@@ -4,7 +4,7 @@
 //!
 //! This is the only module that knows clap. It lowers arguments into the
 //! library's plain config types, runs the job, prints to stdout/stderr and
-//! decides the exit code. Both fly forms go through [`fly`].
+//! decides the exit code. Both fly forms go through the private `fly` function.
 
 use std::io::IsTerminal;
 use std::net::IpAddr;
