@@ -515,7 +515,7 @@ fn check_flightpath(text: &str, start: Point, ctx: &Context, report: &mut Report
 
 /// Parses one line strictly: exactly `int,double,double,int,double,double,string`.
 fn parse_line(text: &str) -> Result<Line<'_>, String> {
-    let malformed = || format!("not int,double,double,int,double,double,string: {text:?}");
+    let malformed = || format!("not int,double,double,int,double,double,string: {}", excerpt(text));
     // No field may contain a comma (the string excludes them), so a line
     // matches the pattern exactly when it has seven fields that each match.
     let fields: Vec<&str> = text.split(',').collect();
@@ -535,7 +535,7 @@ fn parse_line(text: &str) -> Result<Line<'_>, String> {
         *value = text.parse::<f64>().map_err(|_| malformed())?;
     }
     if !values.iter().all(|v| v.is_finite()) {
-        return Err(format!("non-finite number: {text:?}"));
+        return Err(format!("non-finite number: {}", excerpt(text)));
     }
     Ok(Line {
         number: number.parse().map_err(|_| malformed())?,
@@ -544,6 +544,17 @@ fn parse_line(text: &str) -> Result<Line<'_>, String> {
         end: Point::new(values[2], values[3]),
         location,
     })
+}
+
+/// A line quoted for a message: whole when short, else its first 100
+/// characters and its length (a 200 MB line used to be quoted whole, and
+/// escaped, into every report: gigabytes of memory).
+fn excerpt(text: &str) -> String {
+    const SHOWN: usize = 100;
+    match text.char_indices().nth(SHOWN) {
+        None => format!("{text:?}"),
+        Some((end, _)) => format!("{:?}... ({} bytes)", &text[..end], text.len()),
+    }
 }
 
 /// Skips ASCII digits from `i`; returns the index after them.

@@ -6,34 +6,108 @@
 //! [`greedy`] flies to the nearest unread sensor (fewest moves, by BFS),
 //! over and over, and then home, keeping enough moves in hand to return.
 //! Positions are merged per small cell, so the search is bounded by the
-//! area's size, not by the number of paths.
+//! area's size, not by the number of paths. Merging can miss a read
+//! position in a sliver narrower than a cell (a sensor just outside the
+//! area, or hugging a wall) or a narrow corridor, so a goal the merged
+//! search does not find is tried with exact short tails of moves from the
+//! positions it did reach (see `tail`), then again with a finer cell.
+//! Sensors whose whole reading disk is provably out of bounds skip that.
 
 use std::collections::{HashSet, VecDeque};
 
 use super::beam::Step;
 use crate::flight::{in_read_range, in_return_range, Heading};
-use crate::geometry::Point;
-use crate::world::{World, MAX_MOVES, MOVE_LENGTH};
+use crate::geometry::{point_segment_dist, Point};
+use crate::world::{World, MAX_MOVES, MOVE_LENGTH, READ_RANGE};
 
 /// Side of the merge cell for the BFS, in degrees.
 const CELL: f64 = 4e-5;
 
-fn key(p: Point) -> (i64, i64) {
-    ((p.x / CELL).floor() as i64, (p.y / CELL).floor() as i64)
+/// The finer cell of the second try, for goals the first one misses
+/// (narrow corridors, courtyards).
+const FINE: f64 = 1e-5;
+
+/// Moves in an exact tail (see `tail`).
+const TAIL: usize = 2;
+
+fn key(p: Point, cell: f64) -> (i64, i64) {
+    ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64)
+}
+
+/// Depth-first search over every sequence of at most `left` moves from
+/// `p`, with exact positions, for one that ends where `goal` holds; moves
+/// that end too far from every target to get within `radius` of one in
+/// the moves left are pruned. Pushes the headings onto `path`.
+fn tail(
+    world: &World,
+    p: Point,
+    left: usize,
+    targets: &[Point],
+    radius: f64,
+    goal: &impl Fn(Point) -> bool,
+    path: &mut Vec<Heading>,
+) -> Option<Point> {
+    let reach = radius + (left - 1) as f64 * MOVE_LENGTH;
+    for h in Heading::ALL {
+        let q = h.apply(p);
+        if !targets.iter().any(|t| q.dist(*t) < reach) || !world.move_is_legal(p, q) {
+            continue;
+        }
+        path.push(h);
+        if goal(q) {
+            return Some(q);
+        }
+        if left > 1 {
+            if let Some(end) = tail(world, q, left - 1, targets, radius, goal, path) {
+                return Some(end);
+            }
+        }
+        path.pop();
+    }
+    None
 }
 
 /// BFS from `from` until `goal` holds for a position reached after at least
-/// one move; returns the headings and the goal position.
+/// one move; returns the headings and the goal position. `goal` must only
+/// hold within `radius` of one of `targets`. Positions are merged per
+/// [`CELL`], then, if that fails, per `FINE` cell.
 fn bfs(
     world: &World,
     from: Point,
     max_depth: usize,
+    targets: &[Point],
+    radius: f64,
     goal: impl Fn(Point) -> bool,
 ) -> Option<(Vec<Heading>, Point)> {
-    let mut nodes: Vec<(Point, u32, u8)> = vec![(from, u32::MAX, 0)];
+    bfs_cell(world, from, max_depth, targets, radius, &goal, CELL)
+        .or_else(|| bfs_cell(world, from, max_depth, targets, radius, &goal, FINE))
+}
+
+/// [`bfs`] with one merge cell: if the merged search does not find the
+/// goal, exact tails of up to [`TAIL`] moves from every position reached
+/// near a target are tried, nearest to the start first.
+fn bfs_cell(
+    world: &World,
+    from: Point,
+    max_depth: usize,
+    targets: &[Point],
+    radius: f64,
+    goal: &impl Fn(Point) -> bool,
+    cell: f64,
+) -> Option<(Vec<Heading>, Point)> {
+    let mut nodes: Vec<(Point, u32, u8, u32)> = vec![(from, u32::MAX, 0, 0)];
     let mut seen: HashSet<(i64, i64)> = HashSet::new();
-    seen.insert(key(from));
+    seen.insert(key(from, cell));
     let mut queue = VecDeque::from([(0usize, 0usize)]);
+    let path_to = |nodes: &[(Point, u32, u8, u32)], mut i: usize| {
+        let mut path = Vec::new();
+        while nodes[i].1 != u32::MAX {
+            path.push(Heading::ALL[usize::from(nodes[i].2)]);
+            i = nodes[i].1 as usize;
+        }
+        path.reverse();
+        path
+    };
     while let Some((idx, depth)) = queue.pop_front() {
         if depth >= max_depth {
             continue;
@@ -45,19 +119,27 @@ fn bfs(
                 continue;
             }
             if goal(q) {
-                let mut path = vec![h];
-                let mut i = idx;
-                while nodes[i].1 != u32::MAX {
-                    path.push(Heading::ALL[usize::from(nodes[i].2)]);
-                    i = nodes[i].1 as usize;
-                }
-                path.reverse();
+                let mut path = path_to(&nodes, idx);
+                path.push(h);
                 return Some((path, q));
             }
-            if seen.insert(key(q)) {
-                nodes.push((q, idx as u32, h.index() as u8));
+            if seen.insert(key(q, cell)) {
+                nodes.push((q, idx as u32, h.index() as u8, depth as u32 + 1));
                 queue.push_back((nodes.len() - 1, depth + 1));
             }
+        }
+    }
+    let near = radius + TAIL as f64 * MOVE_LENGTH;
+    for (i, &(p, _, _, depth)) in nodes.iter().enumerate() {
+        let left = TAIL.min(max_depth.saturating_sub(depth as usize));
+        if left == 0 || !targets.iter().any(|t| p.dist(*t) < near) {
+            continue;
+        }
+        let mut end_path = Vec::new();
+        if let Some(end) = tail(world, p, left, targets, radius, goal, &mut end_path) {
+            let mut path = path_to(&nodes, i);
+            path.extend(end_path);
+            return Some((path, end));
         }
     }
     None
@@ -65,27 +147,78 @@ fn bfs(
 
 /// Which sensors can be read from `start` at all (a read position is
 /// reachable by legal moves). Conservative in one direction only: a sensor
-/// marked reachable really is.
+/// marked reachable really is. A flood merged per `CELL` first, then,
+/// for the sensors it misses, one merged per `FINE` cell.
 pub fn reachable(world: &World, start: Point) -> Vec<bool> {
+    let mut found = vec![false; world.sensors().len()];
+    // Sensors whose whole reading disk is outside the area or inside one
+    // zone are not worth the finer flood (most unreachable sensors are).
+    let area = world.area();
+    let hopeless = |s: Point| {
+        let dx = (area.min_x - s.x).max(s.x - area.max_x).max(0.0);
+        let dy = (area.min_y - s.y).max(s.y - area.max_y).max(0.0);
+        dx.hypot(dy) > READ_RANGE
+            || world.zones().iter().any(|z| {
+                z.polygon.contains_closed(s)
+                    && z.polygon.edges().all(|(a, b)| point_segment_dist(s, a, b) > READ_RANGE)
+            })
+    };
+    let hopeless: Vec<bool> = world.sensors().iter().map(|s| hopeless(s.position)).collect();
+    for cell in [CELL, FINE] {
+        let todo: Vec<usize> = (0..found.len()).filter(|&i| !found[i] && !hopeless[i]).collect();
+        if todo.is_empty() {
+            break;
+        }
+        for i in flood(world, start, cell, &todo) {
+            found[i] = true;
+        }
+    }
+    found
+}
+
+/// The sensors among `todo` that a flood from `start`, merged per `cell`,
+/// reaches (with exact tails from the positions it reached for the rest).
+fn flood(world: &World, start: Point, cell: f64, todo: &[usize]) -> Vec<usize> {
     let sensors = world.sensors();
-    let mut found = vec![false; sensors.len()];
+    let mut left: Vec<usize> = todo.to_vec();
+    let mut found = Vec::new();
     let mut seen: HashSet<(i64, i64)> = HashSet::new();
-    let mut queue = VecDeque::from([start]);
-    seen.insert(key(start));
-    while let Some(p) = queue.pop_front() {
+    let mut nodes = vec![start];
+    let mut next = 0;
+    seen.insert(key(start, cell));
+    while let Some(&p) = nodes.get(next) {
+        if left.is_empty() {
+            return found;
+        }
+        next += 1;
         for h in Heading::ALL {
             let q = h.apply(p);
             if !world.move_is_legal(p, q) {
                 continue;
             }
-            for (i, s) in sensors.iter().enumerate() {
-                if !found[i] && in_read_range(q, s.position) {
-                    found[i] = true;
+            left.retain(|&i| {
+                let hit = in_read_range(q, sensors[i].position);
+                if hit {
+                    found.push(i);
                 }
+                !hit
+            });
+            if seen.insert(key(q, cell)) {
+                nodes.push(q);
             }
-            if seen.insert(key(q)) {
-                queue.push_back(q);
-            }
+        }
+    }
+    // A read position in a sliver between cells: try exact tails.
+    let near = READ_RANGE + TAIL as f64 * MOVE_LENGTH;
+    for i in left {
+        let s = sensors[i].position;
+        let goal = |q: Point| in_read_range(q, s);
+        let hit = nodes
+            .iter()
+            .filter(|p| p.dist(s) < near)
+            .any(|&p| tail(world, p, TAIL, &[s], READ_RANGE, &goal, &mut Vec::new()).is_some());
+        if hit {
+            found.push(i);
         }
     }
     found
@@ -104,7 +237,8 @@ pub fn greedy(world: &World, start: Point, wanted: &[usize]) -> Option<Vec<Step>
     let home_reserve = |p: Point| (p.dist(start) / MOVE_LENGTH * 1.6).ceil() as usize + 6;
     while !todo.is_empty() {
         let budget = MAX_MOVES.saturating_sub(steps.len());
-        let Some((path, end)) = bfs(world, pos, budget, |q| {
+        let targets: Vec<Point> = todo.iter().map(|&s| sensors[s].position).collect();
+        let Some((path, end)) = bfs(world, pos, budget, &targets, READ_RANGE, |q| {
             todo.iter().any(|&s| in_read_range(q, sensors[s].position))
         }) else {
             break;
@@ -123,7 +257,9 @@ pub fn greedy(world: &World, start: Point, wanted: &[usize]) -> Option<Vec<Step>
         pos = end;
     }
     let budget = MAX_MOVES.saturating_sub(steps.len());
-    let (path, _) = bfs(world, pos, budget, |q| in_return_range(q, start))?;
+    let (path, _) = bfs(world, pos, budget, &[start], crate::world::RETURN_RANGE, |q| {
+        in_return_range(q, start)
+    })?;
     steps.extend(path.into_iter().map(|h| (h, None)));
     Some(steps)
 }

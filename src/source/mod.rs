@@ -28,6 +28,12 @@ pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
 /// The most sensors a day may list.
 pub const MAX_SENSORS: usize = 1000;
 
+/// The most polygon vertices the no-fly zones may have in all (counting
+/// each ring's closing vertex). The real file has 36; a thousand keep the
+/// planner's visibility graph to a few seconds, where a few thousand would
+/// take minutes.
+pub const MAX_ZONE_VERTICES: usize = 1000;
+
 /// Something that serves files in the web server's layout.
 pub trait DataSource: Sync {
     /// The URL or path a relative path resolves to, for messages.
@@ -107,6 +113,25 @@ pub fn load_day(source: &dyn DataSource, date: NaiveDate) -> Result<Day, Error> 
     let world = World::new(sensors, zones, crate::world::CONFINEMENT)
         .map_err(|e| Error::BadData { location: source.locate(&path), reason: e.to_string() })?;
     Ok(Day { world, notes })
+}
+
+/// Parses the bytes of a day's `air-quality-data.json` and checks every
+/// record (address, battery, reading) as [`load_day`] does; returns the
+/// records' addresses. For fuzzing and tests: no What3Words file is needed.
+pub fn parse_air_quality_bytes(bytes: &[u8]) -> Result<Vec<String>, String> {
+    Ok(wire::parse_air_quality(bytes)?.into_iter().map(|r| r.location).collect())
+}
+
+/// Parses the bytes of a What3Words `details.json` into the sensor's
+/// position (x = longitude, y = latitude), as [`load_day`] does.
+pub fn parse_details_bytes(bytes: &[u8]) -> Result<crate::geometry::Point, String> {
+    wire::parse_details(bytes)
+}
+
+/// Parses the bytes of `no-fly-zones.geojson` into validated zones, as
+/// [`load_zones`] does.
+pub fn parse_zones_bytes(bytes: &[u8]) -> Result<Vec<crate::world::NoFlyZone>, String> {
+    wire::parse_zones(bytes)
 }
 
 /// Fetches and parses the no-fly zones.

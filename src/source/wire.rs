@@ -25,6 +25,28 @@ pub enum ReadingField {
     Null(()),
 }
 
+impl ReadingField {
+    /// The reading as written, if it is not what the spec allows: a string
+    /// holding a number `0 <= x < 256`, or `"null"` / `"NaN"` (a bare number in
+    /// that range and a JSON `null` are accepted too). Anything else (`""`,
+    /// `"abc"`, `"-1"`, `"256"`, `"1e3"`, ...) would be a visited sensor the
+    /// spec's marker table cannot colour, so the day is refused as invalid
+    /// data instead of failing the final check later.
+    fn out_of_spec(&self) -> Option<String> {
+        let in_range = |v: f64| (0.0..256.0).contains(&v);
+        match self {
+            ReadingField::Text(t) => match Reading::parse(t) {
+                Reading::Value(v) if in_range(v) => None,
+                Reading::Missing(m) if m == "null" || m == "NaN" => None,
+                _ => Some(format!("{t:?}")),
+            },
+            ReadingField::Number(v) if in_range(*v) => None,
+            ReadingField::Number(v) => Some(format!("{v:?}")),
+            ReadingField::Null(()) => None,
+        }
+    }
+}
+
 impl Record {
     pub fn into_sensor(self, position: Point) -> Sensor {
         let reading = match self.reading {
@@ -71,6 +93,12 @@ pub fn parse_air_quality(bytes: &[u8]) -> Result<Vec<Record>, String> {
                 r.location, r.battery
             ));
         }
+        if let Some(shown) = r.reading.out_of_spec() {
+            return Err(format!(
+                "record {i} ({}): reading {shown} is not a number 0 <= x < 256, \"null\" or \"NaN\"",
+                r.location
+            ));
+        }
     }
     Ok(records)
 }
@@ -94,6 +122,7 @@ pub fn parse_zones(bytes: &[u8]) -> Result<Vec<NoFlyZone>, String> {
         return Err("expected a GeoJSON FeatureCollection".into());
     };
     let mut zones = Vec::new();
+    let mut vertices = 0usize;
     for (i, feature) in fc.features.iter().enumerate() {
         let name = feature
             .property("name")
@@ -118,6 +147,17 @@ pub fn parse_zones(bytes: &[u8]) -> Result<Vec<NoFlyZone>, String> {
                 return Err(format!("feature {i} ({name}): polygons with holes are not supported"));
             }
             let ring = &rings[0];
+            // Checked before building the polygon: its validation and the
+            // planner's visibility graph grow with the square and the cube
+            // of the number of corners.
+            vertices += ring.len();
+            if vertices > super::MAX_ZONE_VERTICES {
+                return Err(format!(
+                    "feature {i} ({name}): more than {} polygon vertices in all; at most that \
+                     many are supported",
+                    super::MAX_ZONE_VERTICES
+                ));
+            }
             if ring.len() < 4 || ring.first() != ring.last() {
                 return Err(format!("feature {i} ({name}): the ring is not closed"));
             }
@@ -128,7 +168,17 @@ pub fn parse_zones(bytes: &[u8]) -> Result<Vec<NoFlyZone>, String> {
                         "feature {i} ({name}): a position has fewer than 2 numbers"
                     ));
                 }
-                points.push(Point::new(pos[0], pos[1]));
+                // On the globe, like a sensor: far larger numbers overflow
+                // the exact predicates (a square of side 2e300 around the
+                // area used to be silently ignored).
+                let p = Point::new(pos[0], pos[1]);
+                if !p.is_finite() || p.x.abs() > 180.0 || p.y.abs() > 90.0 {
+                    return Err(format!(
+                        "feature {i} ({name}): vertex ({}, {}) is not a valid (longitude, latitude)",
+                        p.x, p.y
+                    ));
+                }
+                points.push(p);
             }
             let polygon =
                 Polygon::new(&points).map_err(|e| format!("feature {i} ({name}): {e}"))?;
@@ -171,6 +221,57 @@ mod tests {
         assert!(e.unwrap_err().starts_with("invalid JSON"));
         let e = parse_air_quality(br#"[{"location":"../../x","battery":50,"reading":"1"}]"#);
         assert!(e.is_err());
+    }
+
+    #[test]
+    fn readings_outside_the_spec_are_refused() {
+        let day = |reading: &str| {
+            let json = format!(r#"[{{"location":"a.b.c","battery":50,"reading":{reading}}}]"#);
+            parse_air_quality(json.as_bytes())
+        };
+        for ok in [r#""0""#, r#""255.99""#, r#""1e2""#, r#""null""#, r#""NaN""#, "12", "null"] {
+            assert!(day(ok).is_ok(), "{ok}");
+        }
+        for bad in
+            [r#""""#, r#""abc""#, r#""-1""#, r#""256""#, r#""1e3""#, r#""nan""#, "-1", "1e300"]
+        {
+            let e = day(bad).unwrap_err();
+            assert!(e.contains("is not a number 0 <= x < 256"), "{bad}: {e}");
+        }
+        assert!(day("1e999").unwrap_err().starts_with("invalid JSON"));
+    }
+
+    #[test]
+    fn zone_vertices_must_be_on_the_globe() {
+        let zone = |ring: &str| {
+            let json = format!(
+                r#"{{"type":"FeatureCollection","features":[{{"type":"Feature","properties":{{}},
+                "geometry":{{"type":"Polygon","coordinates":[{ring}]}}}}]}}"#
+            );
+            parse_zones(json.as_bytes())
+        };
+        let e =
+            zone("[[-1e300,-1e300],[1e300,-1e300],[1e300,1e300],[-1e300,1e300],[-1e300,-1e300]]");
+        assert!(e.unwrap_err().contains("is not a valid (longitude, latitude)"));
+        assert!(zone("[[0,0],[180,0],[180,90],[0,0]]").is_ok());
+        assert!(zone("[[0,0],[180.5,0],[180,90],[0,0]]").is_err());
+    }
+
+    #[test]
+    fn zone_vertices_are_bounded() {
+        let ring: Vec<String> = (0..=super::super::MAX_ZONE_VERTICES)
+            .map(|k| {
+                let a = k as f64 / super::super::MAX_ZONE_VERTICES as f64 * std::f64::consts::TAU;
+                format!("[{},{}]", a.cos(), a.sin())
+            })
+            .chain(std::iter::once("[1,0]".to_string()))
+            .collect();
+        let json = format!(
+            r#"{{"type":"FeatureCollection","features":[{{"type":"Feature","properties":{{}},
+            "geometry":{{"type":"Polygon","coordinates":[[{}]]}}}}]}}"#,
+            ring.join(",")
+        );
+        assert!(parse_zones(json.as_bytes()).unwrap_err().contains("polygon vertices"));
     }
 
     #[test]

@@ -1,9 +1,11 @@
+mod adversarial;
 mod check;
 mod cli;
 mod export;
 mod http;
 mod real_data;
 mod render;
+mod robust;
 mod serve;
 mod util;
 mod view;
