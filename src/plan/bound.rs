@@ -62,10 +62,14 @@ pub fn leg_costs(world: &World, start: Point, sensors: &[usize]) -> Vec<Vec<u32>
         .map(|(i, &p)| disk_clear(p, if i == n { RETURN_RANGE } else { READ_RANGE }))
         .collect();
     let dist = |a: usize, b: usize| {
-        if clear[a] && clear[b] {
-            geo.between(a, b).max(targets[a].dist(targets[b]))
+        let straight = targets[a].dist(targets[b]);
+        // An infinite graph distance (targets the relaxed graph cannot
+        // connect, e.g. a start sealed in a courtyard) falls back to the
+        // straight one, which is always a valid lower bound.
+        if clear[a] && clear[b] && geo.between(a, b).is_finite() {
+            geo.between(a, b).max(straight)
         } else {
-            targets[a].dist(targets[b])
+            straight
         }
     };
     // Round the quotient down a hair before the ceiling so that float error
@@ -206,13 +210,13 @@ pub fn brute_force_tour(cost: &[Vec<u32>]) -> u32 {
     let mut rest: Vec<usize> = (1..n).collect();
     let mut best = u32::MAX;
     permute(&mut rest, 0, &mut |p| {
-        let mut c = 0;
+        let mut c = 0u32;
         let mut prev = 0;
         for &x in p.iter() {
-            c += cost[prev][x];
+            c = c.saturating_add(cost[prev][x]);
             prev = x;
         }
-        c += cost[prev][0];
+        c = c.saturating_add(cost[prev][0]);
         best = best.min(c);
     });
     best

@@ -5,13 +5,13 @@
 //! pushed slightly outwards, and a segment is usable only if it touches no
 //! zone, so its distances are achievable by a real path. The *bound* graph
 //! uses the exact corners and calls a segment blocked only when it provably
-//! enters a zone's interior (a proper edge crossing, or a midpoint strictly
-//! inside), so its distances never exceed the true obstacle-avoiding
-//! distance (see `bound`).
+//! passes through a point deep inside a zone's interior, so its distances
+//! never exceed the true obstacle-avoiding distance (see `bound`), even
+//! where zones overlap or share corners up to rounding.
 
 use std::cell::Cell;
 
-use crate::geometry::{point_segment_dist, segments_cross_properly, Point, Rect};
+use crate::geometry::{point_segment_dist, segments_intersect, Point, Rect};
 use crate::world::{NoFlyZone, MOVE_LENGTH};
 
 /// How far planning corners are pushed out from the zone's corners.
@@ -136,21 +136,58 @@ impl Grid {
 pub fn clear(kind: Kind, zones: &[NoFlyZone], a: Point, b: Point) -> bool {
     match kind {
         Kind::Planning => !zones.iter().any(|z| z.polygon.touches_segment(a, b)),
-        Kind::Bound => !zones.iter().any(|z| {
-            let poly = &z.polygon;
-            let (lo, hi) = (poly.bbox_min(), poly.bbox_max());
-            if a.x.max(b.x) < lo.x
-                || a.x.min(b.x) > hi.x
-                || a.y.max(b.y) < lo.y
-                || a.y.min(b.y) > hi.y
-            {
-                return false;
-            }
-            let mid = Point::new(0.5 * (a.x + b.x), 0.5 * (a.y + b.y));
-            poly.edges().any(|(p, q)| segments_cross_properly(a, b, p, q))
-                || (!poly.on_boundary(mid) && poly.contains_interior(mid))
-        }),
+        Kind::Bound => !zones.iter().any(|z| enters_deeply(&z.polygon, a, b)),
     }
+}
+
+/// How deep inside a zone a point must be for the bound graph to call a
+/// segment through it blocked (degrees, ≈ 0.1 µm): far above the rounding of
+/// the test points, far below anything that changes a move count.
+const DEEP: f64 = 1e-12;
+
+/// Does the segment `a → b` provably pass through the polygon's interior?
+///
+/// The segment is cut where it meets the polygon's edges (crossings,
+/// touched corners, ends of collinear overlaps), and the midpoint of each
+/// piece is tested: blocked when one lies strictly inside and more than
+/// [`DEEP`] from every edge. A "blocked" answer is therefore certain
+/// (the midpoint is within rounding of the segment), while a segment that
+/// only grazes a corner or runs along an edge is free, even where zones
+/// overlap or share corners up to rounding. Missing a cut can only make an
+/// answer "free", which keeps bound distances from ever being too long.
+fn enters_deeply(poly: &crate::geometry::Polygon, a: Point, b: Point) -> bool {
+    let (lo, hi) = (poly.bbox_min(), poly.bbox_max());
+    if a.x.max(b.x) < lo.x || a.x.min(b.x) > hi.x || a.y.max(b.y) < lo.y || a.y.min(b.y) > hi.y {
+        return false;
+    }
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let len2 = dx * dx + dy * dy;
+    let mut cuts = vec![0.0, 1.0];
+    if len2 > 0.0 {
+        // The parameter along a→b of a point (projected onto the line).
+        let along = |p: Point| ((p.x - a.x) * dx + (p.y - a.y) * dy) / len2;
+        for (p, q) in poly.edges() {
+            if !segments_intersect(a, b, p, q) {
+                continue;
+            }
+            let (ex, ey) = (q.x - p.x, q.y - p.y);
+            let denom = dx * ey - dy * ex;
+            if denom != 0.0 {
+                cuts.push((((p.x - a.x) * ey - (p.y - a.y) * ex) / denom).clamp(0.0, 1.0));
+            }
+            // Touched or overlapped corners (covers collinear edges).
+            cuts.push(along(p).clamp(0.0, 1.0));
+            cuts.push(along(q).clamp(0.0, 1.0));
+        }
+    }
+    cuts.sort_by(f64::total_cmp);
+    let deep = |m: Point| {
+        poly.contains_interior(m) && poly.edges().all(|(p, q)| point_segment_dist(m, p, q) > DEEP)
+    };
+    cuts.windows(2).any(|w| {
+        let t = 0.5 * (w[0] + w[1]);
+        w[1] > w[0] && deep(Point::new(a.x + t * dx, a.y + t * dy))
+    }) || (len2 == 0.0 && deep(a))
 }
 
 fn planning_corners(zones: &[NoFlyZone]) -> Vec<Point> {
@@ -381,5 +418,55 @@ mod tests {
         let t = [Point::new(-1.0, 2.0), Point::new(1.0, 2.0)];
         let g = Geodesic::new(Kind::Bound, &zones, BIG, &t);
         assert_eq!(g.between(0, 1), 2.0);
+    }
+
+    fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> NoFlyZone {
+        let poly = Polygon::new(&[
+            Point::new(x0, y0),
+            Point::new(x1, y0),
+            Point::new(x1, y1),
+            Point::new(x0, y1),
+        ])
+        .unwrap();
+        NoFlyZone { name: "box".into(), polygon: poly }
+    }
+
+    #[test]
+    fn the_bound_rule_blocks_deep_passages_and_frees_grazing_ones() {
+        let z = [square(0.0, 0.0, 1.0, 1.0)];
+        let bound = |a: (f64, f64), b: (f64, f64)| {
+            clear(Kind::Bound, &z, Point::new(a.0, a.1), Point::new(b.0, b.1))
+        };
+        // Corner to corner through the middle, and straight across.
+        assert!(!bound((0.0, 0.0), (1.0, 1.0)));
+        assert!(!bound((-1.0, 0.5), (2.0, 0.5)));
+        // From a corner into the interior, and a point segment inside.
+        assert!(!bound((0.0, 0.0), (0.5, 0.5)));
+        assert!(!bound((0.5, 0.5), (0.5, 0.5)));
+        // Along an edge, through a corner only, and wholly outside.
+        assert!(bound((-1.0, 0.0), (2.0, 0.0)));
+        assert!(bound((-1.0, 1.0), (1.0, -1.0)));
+        assert!(bound((2.0, 2.0), (3.0, 0.0)));
+        // The planning rule forbids touching.
+        assert!(!clear(Kind::Planning, &z, Point::new(-1.0, 0.0), Point::new(2.0, 0.0)));
+    }
+
+    #[test]
+    fn overlapping_zones_whose_corners_differ_by_rounding_still_connect() {
+        // A long post and a bar on top of it, the bar's top-left corner a
+        // rounding error off the post's (all four ways); the only short
+        // way from one side of the post to the other is over that corner.
+        let e = 1e-15;
+        for (dx, dy) in [(e, e), (-e, e), (e, -e), (-e, -e)] {
+            let zones = [square(0.0, -10.0, 0.1, 1.0), square(dx, 0.9, 1.0, 1.0 + dy)];
+            let t = [Point::new(0.5, 0.5), Point::new(-0.5, 0.5)];
+            let b = Geodesic::new(Kind::Bound, &zones, BIG, &t);
+            let p = Geodesic::new(Kind::Planning, &zones, BIG, &t);
+            let d = b.between(0, 1);
+            assert!(d.is_finite() && d <= p.between(0, 1), "{dx} {dy}: {d}");
+            // (0.5,0.5) → (1,0.9) → (1,1) → (0,1) → (-0.5,0.5).
+            let expected = 0.5f64.hypot(0.4) + 0.1 + 1.0 + 0.5f64.hypot(0.5);
+            assert!((d - expected).abs() < 1e-9, "{dx} {dy}: {d} vs {expected}");
+        }
     }
 }

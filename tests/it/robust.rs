@@ -32,6 +32,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use aqmaps::check::check_files;
 use aqmaps::geometry::{point_segment_dist, Point, Polygon};
+use aqmaps::plan::graph::{Geodesic, Kind};
 use aqmaps::plan::{plan, Effort, PlanConfig, PlanError, Warning};
 use aqmaps::world::{NoFlyZone, Reading, Sensor, World, CONFINEMENT, MAX_MOVES};
 use proptest::prelude::*;
@@ -672,6 +673,13 @@ fn check_case(spec: &WorldSpec, effort: Effort, stats: &Stats) -> Result<(), Tes
     prop_assert!(report.returned, "the flight does not return");
     prop_assert!(flight.moves().len() <= MAX_MOVES);
     prop_assert_eq!(report.sensors_read, flight.reads());
+    // The proven lower bound is finite and never above a real flight.
+    let bound = plan.lower_bound.unwrap_or(0);
+    prop_assert!(
+        (1..=flight.moves().len()).contains(&bound),
+        "lower bound {bound} for a flight of {} moves",
+        flight.moves().len()
+    );
     Stats::add(&stats.read, flight.reads());
 
     let mut warned: HashMap<usize, &str> = HashMap::new();
@@ -708,16 +716,19 @@ fn check_case(spec: &WorldSpec, effort: Effort, stats: &Stats) -> Result<(), Tes
     }
     if !does_not_fit.is_empty() {
         Stats::add(&stats.does_not_fit, does_not_fit.len());
-        // Could a simple nearest-first flight read every reachable sensor?
+        // Could a simple nearest-first flight read all the sensors the
+        // oracle's flood reaches, including one that "does not fit"?
         let f = flood.get_or_insert_with(|| flood_reachable(world, start));
         let wanted: Vec<usize> = (0..n).filter(|&i| f[i]).collect();
-        if wanted.len() <= 16 {
+        if wanted.len() <= 16 && does_not_fit.iter().any(|&i| f[i]) {
             Stats::add(&stats.fallback_checked, 1);
             if let Some((_, oracle_read)) = oracle_flight(world, start, &wanted) {
+                let missed: Vec<usize> =
+                    does_not_fit.iter().copied().filter(|i| oracle_read.contains(i)).collect();
                 prop_assert!(
-                    false,
-                    "sensors {does_not_fit:?} 'do not fit', but a nearest-first flight reads all \
-                     {} reachable sensors ({oracle_read:?}) and returns",
+                    missed.is_empty(),
+                    "sensors {missed:?} 'do not fit', but a nearest-first flight reads all {} \
+                     sensors the oracle reaches ({oracle_read:?}) and returns",
                     wanted.len()
                 );
             }
@@ -837,4 +848,88 @@ fn assert_sensor_0_read(spec: &WorldSpec, effort: Effort) {
     let b = spec.build().unwrap();
     let plan = plan(&b.world, b.start, &PlanConfig { seed: spec.seed, effort }).unwrap();
     assert!(plan.flight.was_read(0), "{effort:?}: {:?}", plan.warnings);
+}
+
+/// Found by the long run: a sensor 0.00019995 beyond the east edge (its
+/// reading region is 5e-8 wide). The planner finds it reachable but cannot
+/// fit it and says so; the oracle cannot reach it at all, so this is not a
+/// planner failure (the property used to demand the oracle's sensors only).
+#[test]
+fn regression_needle_sensor_beyond_the_east_edge() {
+    let free = |u, v| SensorSpec {
+        place: Place::Free { u, v },
+        battery: 0.0,
+        reading: 0.0,
+        missing: false,
+    };
+    let spec = WorldSpec {
+        zones: vec![ZoneSpec::Gap {
+            u: 0.2756624987268712,
+            v: 0.3736009292147153,
+            w: 0.000574464385500481,
+            h: 0.00025334740757945804,
+            gap: 1e-7,
+            angle: std::f64::consts::FRAC_PI_2,
+        }],
+        clusters: [(0.7426748953945016, 0.1), (0.1, 0.1)],
+        sensors: vec![
+            free(0.0, 0.5929142981545484),
+            free(0.7809569175346084, 0.0),
+            SensorSpec {
+                place: Place::Outside {
+                    side: 1,
+                    t: 0.17564452021215907,
+                    d: 0.00019995118121341265,
+                },
+                ..free(0.0, 0.0)
+            },
+            free(0.0, 0.0),
+        ],
+        start: Place::Free { u: 0.08345306769054872, v: 0.2665212735791296 },
+        seed: 0,
+    };
+    for effort in [Effort::Fast, Effort::Default] {
+        check_case(&spec, effort, &Stats::default()).unwrap();
+    }
+}
+
+/// Found by the long run: a ring of four overlapping bars, rotated, with
+/// the start and the sensor on either side of it. The bars' shared corners
+/// differ by rounding, and the lower bound's graph used to find no way
+/// round (an infinite leg, then an overflow in the brute-force tour). The
+/// flight must be legal and complete and the bound finite and below it.
+#[test]
+fn regression_bound_overflow_when_the_bound_graph_is_disconnected() {
+    let spec = WorldSpec {
+        zones: vec![ZoneSpec::Ring {
+            u: 0.30746878348464374,
+            v: 0.3575118283136959,
+            w: 0.0005409345189431806,
+            h: 0.0001,
+            wall: 2e-5,
+            angle: 4.3443868066949864,
+        }],
+        clusters: [(0.1, 0.1), (0.1, 0.1)],
+        sensors: vec![SensorSpec {
+            place: Place::Free { u: 0.0, v: 0.5522378131098837 },
+            battery: 0.0,
+            reading: 0.0,
+            missing: false,
+        }],
+        start: Place::Free { u: 0.5125378731562589, v: 0.22530954453960111 },
+        seed: 0,
+    };
+    let b = spec.build().unwrap();
+    let targets = [b.world.sensors()[0].position, b.start];
+    let geo = Geodesic::new(Kind::Bound, b.world.zones(), b.world.area(), &targets);
+    let (round, straight) = (geo.between(0, 1), targets[0].dist(targets[1]));
+    assert!(round.is_finite() && round > straight, "round {round}, straight {straight}");
+    for effort in [Effort::Fast, Effort::Default] {
+        let planned = plan(&b.world, b.start, &PlanConfig { seed: 0, effort }).unwrap();
+        assert!(planned.flight.was_read(0), "{effort:?}: {:?}", planned.warnings);
+        let moves = planned.flight.moves().len();
+        let bound = planned.lower_bound.expect("a bound");
+        assert!((1..=moves).contains(&bound), "{effort:?}: bound {bound} for {moves} moves");
+        check_case(&spec, effort, &Stats::default()).unwrap();
+    }
 }
