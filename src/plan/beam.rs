@@ -134,26 +134,38 @@ impl<'a> Estimates<'a> {
         }
     }
 
-    /// The best sensor after `next` (not yet read) that `pos` can read.
-    fn on_the_way(&self, pos: Point, next: usize, mask: u64) -> Option<usize> {
-        let m = self.order.len();
-        if m > 64 {
-            return None;
+    /// The sensors after `next` (order indices, not yet read) that a move
+    /// from `pos` could bring in read range, in `by_x` order: a superset,
+    /// so that [`Estimates::on_the_way`] over them equals a search of all.
+    fn within_a_move(&self, pos: Point, next: usize, mask: u64, out: &mut Vec<usize>) {
+        out.clear();
+        if self.order.len() > 64 {
+            return;
         }
-        let lo = self.by_x.partition_point(|&(x, _)| x < pos.x - READ_RANGE);
-        let mut best: Option<usize> = None;
+        // A move is 0.0003 long; the margin covers rounding many times over.
+        let reach = (READ_RANGE + MOVE_LENGTH) * 1.001;
+        let lo = self.by_x.partition_point(|&(x, _)| x < pos.x - reach);
         for &(x, k) in &self.by_x[lo..] {
-            if x > pos.x + READ_RANGE {
+            if x > pos.x + reach {
                 break;
             }
             if k <= next || mask & (1u64 << k) != 0 {
                 continue;
             }
             let s = self.world.sensors()[self.order[k]].position;
-            if !in_read_range(pos, s) {
-                continue;
+            if pos.dist2(s) < reach * reach {
+                out.push(k);
             }
-            if best.is_none_or(|b| self.gain[k] > self.gain[b]) {
+        }
+    }
+
+    /// The best of `near` (from [`Estimates::within_a_move`]) that `pos`
+    /// can read: the largest gain, the first on ties.
+    fn on_the_way(&self, pos: Point, near: &[usize]) -> Option<usize> {
+        let mut best: Option<usize> = None;
+        for &k in near {
+            let s = self.world.sensors()[self.order[k]].position;
+            if in_read_range(pos, s) && best.is_none_or(|b| self.gain[k] > self.gain[b]) {
                 best = Some(k);
             }
         }
@@ -174,18 +186,22 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
     let mut cands: Vec<(f64, Node)> = Vec::with_capacity(cfg.width * 36);
     let mut seen: FxHashSet<(u16, u64, i64, i64)> = FxHashSet::default();
     let inv_cell = 1.0 / cfg.cell;
+    let mut near: Vec<usize> = Vec::new();
     for _depth in 0..max_moves {
         let layer = layers.last()?;
         cands.clear();
         for (pi, node) in layer.iter().enumerate() {
+            let next = usize::from(node.next);
+            if next < m {
+                est.within_a_move(node.pos, next, node.mask, &mut near);
+            }
             for h in Heading::ALL {
                 let to = h.apply(node.pos);
                 if !est.graph.move_is_legal(est.world, node.pos, to) {
                     continue;
                 }
-                let next = usize::from(node.next);
                 let reads_next = next < m && in_read_range(to, sensors[order[next]].position);
-                let early = if next < m { est.on_the_way(to, next, node.mask) } else { None };
+                let early = if next < m { est.on_the_way(to, &near) } else { None };
                 // Reading the next sensor, or one further along the order
                 // that is in range now; when both are possible, both are
                 // tried (the other may still be in range after the next move).

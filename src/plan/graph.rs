@@ -31,10 +31,10 @@ pub enum Kind {
 #[derive(Clone, Debug)]
 pub struct Geodesic {
     kind: Kind,
-    verts: Vec<Point>,
     targets: Vec<Point>,
-    /// `tv[t * nv + v]`: distance from target `t` to corner `v`.
-    tv: Vec<f64>,
+    /// Per target, the corners it connects to with their distance to it,
+    /// nearest first (so [`Geodesic::to_target`] can stop early).
+    via: Vec<Vec<(f64, Point)>>,
     /// `tt[a * nt + b]`: distance between targets.
     tt: Vec<f64>,
     /// Speed-ups for the beam search (planning graph only).
@@ -307,7 +307,17 @@ impl Geodesic {
                 Grid { area, near: Vec::new(), free_nx: 0, vis: Vec::new(), vis_nx: 0, vis_ny: 0 }
             }
         };
-        Geodesic { kind, verts, targets: targets.to_vec(), tv, tt, grid }
+        let via = (0..nt)
+            .map(|t| {
+                let mut row: Vec<(f64, Point)> = (0..nv)
+                    .filter(|&v| tv[t * nv + v].is_finite())
+                    .map(|v| (tv[t * nv + v], verts[v]))
+                    .collect();
+                row.sort_by(|a, b| a.0.total_cmp(&b.0));
+                row
+            })
+            .collect();
+        Geodesic { kind, targets: targets.to_vec(), via, tt, grid }
     }
 
     /// [`crate::world::World::move_is_legal`] with a shortcut: only the
@@ -375,9 +385,16 @@ impl Geodesic {
         if visible {
             return p.dist(target);
         }
-        let nv = self.verts.len();
-        let row = &self.tv[t * nv..(t + 1) * nv];
-        self.verts.iter().zip(row).map(|(v, d)| p.dist(*v) + d).fold(f64::INFINITY, f64::min)
+        // The minimum over all corners; corners farther from the target
+        // than the best so far cannot win (p.dist(v) ≥ 0).
+        let mut best = f64::INFINITY;
+        for &(d, v) in &self.via[t] {
+            if d >= best {
+                break;
+            }
+            best = best.min(p.dist(v) + d);
+        }
+        best
     }
 }
 

@@ -402,8 +402,16 @@ fn search_orders(
                 .collect();
         }
     }
+    // The same order twice (the best refined one is kept again when there
+    // are no kicks) would only fly the same wide beam again.
+    let mut distinct: Vec<Vec<usize>> = Vec::with_capacity(finals.len());
+    for order in finals {
+        if !distinct.contains(&order) {
+            distinct.push(order);
+        }
+    }
     let mut best: Option<Vec<Step>> = None;
-    for order in &finals {
+    for order in &distinct {
         if let Some(steps) = ctx.fly(order, p.wide) {
             if best.as_ref().is_none_or(|b| steps.len() < b.len()) {
                 best = Some(steps);
