@@ -368,7 +368,11 @@ fn flight_row(
             let stats = crate::stats::FlightStats::of_outcome(&outcome, speed);
             row.metres = stats.metres;
             row.duration_seconds = stats.seconds;
-            if !row.complete {
+            if let Some((loc, _, reading)) = outcome.no_reading().first() {
+                row.failure = Some(format!(
+                    "bad data: sensor {loc} was read but gave no reading ({reading:?})"
+                ));
+            } else if !row.complete {
                 row.failure = Some(if row.sensors_read < row.sensors {
                     format!("read {} of {} sensors", row.sensors_read, row.sensors)
                 } else {

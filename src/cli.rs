@@ -505,6 +505,14 @@ fn fly(
             outcome.world.sensors()[*sensor].location
         );
     }
+    let no_reading = outcome.no_reading();
+    for (loc, battery, reading) in &no_reading {
+        eprintln!(
+            "aqmaps: warning: sensor {loc} was read but gave no usable reading ({reading:?}, \
+             battery {battery:.1} %); the spec's marker table has no row for this, so it is \
+             drawn as a black cross and the flight counts as bad data"
+        );
+    }
     let batteries = outcome.battery_list();
     if !batteries.is_empty() {
         eprintln!("sensors needing a new battery ({}):", batteries.len());
@@ -526,6 +534,7 @@ fn fly(
             "export": exported,
             "stats": stats.to_json(),
             "low_battery": batteries.iter().map(|(l, b)| serde_json::json!({"location": l, "battery": b})).collect::<Vec<_>>(),
+            "no_reading": no_reading.iter().map(|(l, b, r)| serde_json::json!({"location": l, "battery": b, "reading": r})).collect::<Vec<_>>(),
             "unreachable": outcome.plan.warnings.iter().map(|w| {
                 let Warning::Unreachable { sensor, .. } = w;
                 outcome.world.sensors()[*sensor].location.clone()
@@ -563,7 +572,11 @@ fn check(a: CheckArgs) -> Result<ExitCode, Error> {
             report.sensors_read,
             report.sensors_total,
             if report.returned { "returned" } else { "not returned" },
-            if report.legal() { "legal" } else { "ILLEGAL" },
+            match (report.violations.len(), report.bad_data.len()) {
+                (0, 0) => "legal".to_string(),
+                (0, n) => format!("no rule broken, but {n} sensor(s) with bad data"),
+                (n, _) => format!("ILLEGAL ({n} violation(s))"),
+            },
             if report.readings_checked { "" } else { " (readings not checked)" }
         );
     }

@@ -67,8 +67,9 @@ pub enum ExitCode {
     Usage,
     /// Input data could not be fetched or is invalid.
     Data,
-    /// A legal flight was written, but some sensors could not be reached and
-    /// are reported grey.
+    /// A legal flight was written, but it is not complete: some sensors
+    /// could not be reached (reported grey), or one with a good battery
+    /// gave no reading (bad data).
     Partial,
     /// An output file could not be written.
     Write,

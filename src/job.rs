@@ -2,8 +2,10 @@
 //! load a day, plan, render both reports into memory, check them with the
 //! independent referee, and (separately) write them atomically.
 //!
-//! Nothing is written unless the check passed: a failing check is an
-//! internal error. This module does not parse command lines or print.
+//! Nothing is written unless the check passed: a broken rule is an
+//! internal error. Bad data (a good battery but no usable reading) is not:
+//! such a flight is returned, and is legal but not complete. This module
+//! does not parse command lines or print.
 
 use std::io::Write;
 use std::path::Path;
@@ -17,7 +19,7 @@ use crate::geometry::Point;
 use crate::plan::{self, Effort, Plan, PlanConfig, PlanError};
 use crate::report;
 use crate::source::{load_day, DataSource};
-use crate::world::World;
+use crate::world::{Marker, Reading, World};
 
 /// What to fly.
 #[derive(Clone, Copy, Debug)]
@@ -56,6 +58,26 @@ impl Outcome {
     /// True when every sensor was read and the drone returned.
     pub fn complete(&self) -> bool {
         self.report.legal() && self.report.complete()
+    }
+
+    /// Visited sensors with a battery of 10 % or more but no usable reading
+    /// (`"null"`, `"NaN"`): (address, battery, reading as given). The spec's
+    /// marker table has no row for them; they are drawn as a black cross
+    /// (needs attention), and the referee reports them as bad data.
+    pub fn no_reading(&self) -> Vec<(String, f64, String)> {
+        self.world
+            .sensors()
+            .iter()
+            .enumerate()
+            .filter(|(i, s)| s.marker(self.plan.flight.was_read(*i)) == Marker::NoReading)
+            .map(|(_, s)| {
+                let text = match &s.reading {
+                    Reading::Missing(text) => text.clone(),
+                    Reading::Value(v) => v.to_string(),
+                };
+                (s.location.clone(), s.battery, text)
+            })
+            .collect()
     }
 
     /// Visited sensors with a battery below 10 %: (address, battery).
@@ -111,14 +133,12 @@ pub fn run(source: &dyn DataSource, job: Job) -> Result<Outcome, Error> {
         &world,
         job.start,
     );
-    if !report.legal() {
-        let first = report
-            .violations
-            .iter()
-            .chain(&report.bad_data)
-            .next()
-            .map_or_else(String::new, |v| v.to_string());
-        return Err(Error::IllegalFlight(first));
+    // A broken rule is our bug: nothing is written. Bad data (a visited
+    // sensor with a good battery but no usable reading, which the spec's
+    // marker table cannot colour) is the day's, not the flight's: the
+    // flight is written and the caller warns (see `Outcome::no_reading`).
+    if let Some(first) = report.violations.first() {
+        return Err(Error::IllegalFlight(first.to_string()));
     }
     Ok(Outcome { job, world, notes: day.notes, plan, flightpath, readings, report, plan_seconds })
 }

@@ -2,6 +2,7 @@ mod adversarial;
 mod check;
 mod cli;
 mod export;
+mod fuzz_regressions;
 mod http;
 mod real_data;
 mod render;
