@@ -816,24 +816,26 @@ fn a_200_mb_body_over_http_is_refused_without_reading_it_all() {
 }
 
 #[test]
-fn checking_a_200_mb_flightpath_quotes_only_an_excerpt() {
-    // The format message used to quote the whole line, escaped: 620 MB of
-    // memory and 87 s for a 200 MB line of NULs, and a 800 MB message.
-    // FIXME(lead): `aqmaps check` still reads the whole file (cli.rs
-    // `read_text`); it could refuse files over `source::MAX_FILE_BYTES`.
+fn checking_a_200_mb_flightpath_is_refused_without_reading_it_all() {
+    // It used to be read whole: 620 MB of memory and 87 s for a 200 MB line
+    // of NULs. Now refused at the same 16 MiB cap as the day's data.
     let dir = tempfile::tempdir().unwrap();
     let fp = dir.path().join("flightpath-01-01-2020.txt");
     std::fs::File::create(&fp).unwrap().set_len(HUGE).unwrap();
-    let t0 = Instant::now();
     let mut cmd = aqmaps();
     cmd.args(["check", "--date", DATE, "--start", START]).arg(&fp);
     let (out, peak_kb) = run_measured(cmd);
-    let secs = t0.elapsed().as_secs_f64();
+    let err = stderr(&out);
+    assert_eq!(code(&out), 3, "{err}");
+    assert!(err.contains("flightpath-01-01-2020.txt") && err.contains("16777216-byte limit"));
+    assert_eq!(err.lines().count(), 1, "{err}");
+    eprintln!("check of a 200 MB flightpath: peak RSS {peak_kb} kB");
+    assert!(peak_kb < 64 * 1024, "peak RSS {peak_kb} kB");
+    // A long line within the cap is a format violation quoted by excerpt.
+    std::fs::write(&fp, vec![b'x'; 4 << 20]).unwrap();
+    let out = aqmaps().args(["check", "--date", DATE, "--start", START]).arg(&fp).output().unwrap();
     assert_eq!(code(&out), 1);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("[format]") && text.contains("(209715200 bytes)"), "{}", &text[..300]);
+    assert!(text.contains("[format]") && text.contains("(4194304 bytes)"), "{}", &text[..300]);
     assert!(out.stdout.len() < 2000, "{} bytes of report", out.stdout.len());
-    eprintln!("check of a 200 MB flightpath: peak RSS {peak_kb} kB, {secs:.2} s");
-    assert!(peak_kb < 300 * 1024, "peak RSS {peak_kb} kB");
-    assert!(secs < 30.0, "{secs:.1} s");
 }
