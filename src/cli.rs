@@ -545,20 +545,8 @@ fn fly(
     Ok(if outcome.complete() { ExitCode::Success } else { ExitCode::Partial })
 }
 
-/// Reads a text file given on the command line, at most
-/// [`crate::source::MAX_FILE_BYTES`] of it (a flight of 150 moves is a few
-/// kilobytes; a bigger file is refused before it fills memory).
 fn read_text(path: &Path) -> Result<String, Error> {
-    use std::io::Read;
-    let limit = crate::source::MAX_FILE_BYTES;
-    let fail = |reason: String| Error::Fetch { location: path.display().to_string(), reason };
-    let file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
-    let mut bytes = Vec::new();
-    file.take(limit + 1).read_to_end(&mut bytes).map_err(|e| fail(e.to_string()))?;
-    if bytes.len() as u64 > limit {
-        return Err(fail(format!("larger than the {limit}-byte limit")));
-    }
-    String::from_utf8(bytes).map_err(|_| fail("not UTF-8 text".into()))
+    crate::source::read_text_file(path)
 }
 
 fn check(a: CheckArgs) -> Result<ExitCode, Error> {

@@ -49,10 +49,7 @@ pub fn load(
     date: Option<NaiveDate>,
     flightpath: Option<&Path>,
 ) -> Result<Loaded, Error> {
-    let read = |p: &Path| {
-        std::fs::read_to_string(p)
-            .map_err(|e| Error::Fetch { location: p.display().to_string(), reason: e.to_string() })
-    };
+    let read = crate::source::read_text_file;
     let text = read(readings)?;
     let zones = load_zones(source)?;
     let mut map = MapData::from_readings(&text, &readings.display().to_string(), zones)?;

@@ -1,4 +1,5 @@
-//! A directory with the web server's layout (for example `../shared/webserver`).
+//! A directory with the web server's layout (for example `../shared/webserver`),
+//! and the capped reading of local files that every command shares.
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -38,19 +39,35 @@ impl DataSource for DirSource {
 
     fn fetch(&self, path: &str) -> Result<Vec<u8>, Error> {
         let full = self.resolve(path);
-        let fail = |reason: String| Error::Fetch { location: full.display().to_string(), reason };
-        let file = std::fs::File::open(&full).map_err(|e| {
-            if e.kind() == std::io::ErrorKind::NotFound {
-                fail("no such file".into())
-            } else {
-                fail(e.to_string())
-            }
-        })?;
-        let mut bytes = Vec::new();
-        file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| fail(e.to_string()))?;
-        if bytes.len() as u64 > MAX_FILE_BYTES {
-            return Err(fail(format!("larger than the {MAX_FILE_BYTES}-byte limit")));
-        }
-        Ok(bytes)
+        read_capped(&full)
     }
+}
+
+/// Reads at most [`MAX_FILE_BYTES`] of a file; a larger one is refused
+/// before it fills memory.
+fn read_capped(path: &Path) -> Result<Vec<u8>, Error> {
+    let fail = |reason: String| Error::Fetch { location: path.display().to_string(), reason };
+    let file = std::fs::File::open(path).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::NotFound {
+            fail("no such file".into())
+        } else {
+            fail(e.to_string())
+        }
+    })?;
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| fail(e.to_string()))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(fail(format!("larger than the {MAX_FILE_BYTES}-byte limit")));
+    }
+    Ok(bytes)
+}
+
+/// Reads a text file named on the command line (a flightpath, a readings
+/// file, a starts list) with the same cap as the day's data: a flight of
+/// 150 moves is a few kilobytes.
+pub fn read_text_file(path: &Path) -> Result<String, Error> {
+    String::from_utf8(read_capped(path)?).map_err(|_| Error::Fetch {
+        location: path.display().to_string(),
+        reason: "not UTF-8 text".into(),
+    })
 }

@@ -12,7 +12,7 @@ mod http;
 pub mod sample;
 mod wire;
 
-pub use dir::DirSource;
+pub use dir::{read_text_file, DirSource};
 pub use http::HttpSource;
 pub use sample::SampleSource;
 

@@ -850,18 +850,17 @@ fn assert_sensor_0_read(spec: &WorldSpec, effort: Effort) {
     assert!(plan.flight.was_read(0), "{effort:?}: {:?}", plan.warnings);
 }
 
+/// A sensor at a free place, battery and reading 0.
+fn free(u: f64, v: f64) -> SensorSpec {
+    SensorSpec { place: Place::Free { u, v }, battery: 0.0, reading: 0.0, missing: false }
+}
+
 /// Found by the long run: a sensor 0.00019995 beyond the east edge (its
 /// reading region is 5e-8 wide). The planner finds it reachable but cannot
 /// fit it and says so; the oracle cannot reach it at all, so this is not a
 /// planner failure (the property used to demand the oracle's sensors only).
 #[test]
 fn regression_needle_sensor_beyond_the_east_edge() {
-    let free = |u, v| SensorSpec {
-        place: Place::Free { u, v },
-        battery: 0.0,
-        reading: 0.0,
-        missing: false,
-    };
     let spec = WorldSpec {
         zones: vec![ZoneSpec::Gap {
             u: 0.2756624987268712,
@@ -910,12 +909,7 @@ fn regression_bound_overflow_when_the_bound_graph_is_disconnected() {
             angle: 4.3443868066949864,
         }],
         clusters: [(0.1, 0.1), (0.1, 0.1)],
-        sensors: vec![SensorSpec {
-            place: Place::Free { u: 0.0, v: 0.5522378131098837 },
-            battery: 0.0,
-            reading: 0.0,
-            missing: false,
-        }],
+        sensors: vec![free(0.0, 0.5522378131098837)],
         start: Place::Free { u: 0.5125378731562589, v: 0.22530954453960111 },
         seed: 0,
     };
