@@ -35,7 +35,7 @@ pub struct Cli {
 
 const EXIT_CODES: &str = "Exit codes: 0 success; 1 a check failed or a flight is incomplete; \
 2 bad command line; 3 input data missing or invalid (server down, bad JSON, ...); \
-4 a legal flight was written but some sensors were unreachable; 5 cannot write output; \
+4 a legal flight was written but is incomplete (unreachable sensors, or bad data); 5 cannot write output; \
 70 internal error (nothing written)";
 
 #[derive(Debug, Subcommand)]
@@ -98,11 +98,11 @@ struct SourceArgs {
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum EffortArg {
-    /// About 0.1 s a day.
+    /// About 0.07 s a day; on average half a move more than default.
     Fast,
-    /// About 0.3 s a day.
+    /// About 0.2 s a day.
     Default,
-    /// A few seconds a day, fewer moves.
+    /// A few seconds a day; never more moves than default, rarely fewer.
     Max,
 }
 
