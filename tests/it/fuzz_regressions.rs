@@ -32,9 +32,11 @@ fn plan_and_check_regressions_hold() {
 }
 
 /// The first one: a world whose lower-bound graph could not connect a
-/// read sensor to the start (an infinite leg cost, then an overflow).
+/// read sensor to the start (an infinite leg cost, then an overflow). It
+/// still decodes to a world with zones and a free start, so the replay
+/// above really plans it (rather than stopping at a refused start).
 #[test]
-fn the_bound_overflow_input_decodes_to_a_planned_world() {
+fn the_bound_overflow_input_is_not_vacuous() {
     let data = std::fs::read(
         Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("fuzz/regressions/plan_and_check/bound-graph-disconnected-overflow"),
