@@ -42,7 +42,8 @@ pub enum Effort {
     /// The everyday setting (a few tenths of a second).
     #[default]
     Default,
-    /// Many more orders tried (a few seconds).
+    /// A portfolio of two bigger searches (a few seconds); never worse
+    /// than `Default`.
     Max,
 }
 
@@ -106,8 +107,8 @@ impl Effort {
                 restarts: 1,
                 noise: 0.0,
             },
-            // Max is Default plus kicks and restarts, each of which can only
-            // add candidates: it is never worse than Default.
+            // Max's first search is Default plus kicks and restarts, each
+            // of which can only add candidates: never worse than Default.
             Effort::Max => Params {
                 kicks: 10,
                 kick_budget: 80,
@@ -117,6 +118,43 @@ impl Effort {
             },
         }
     }
+
+    /// The searches an effort runs, each a full order search with its own
+    /// knobs; the shortest flight wins (the first on ties). Max adds a
+    /// second, differently shaped search: a bigger pool, wider beams in
+    /// the refinement and at the end, and a larger refinement budget. The
+    /// two find different improvements (measured on 48 real days: kicks
+    /// and restarts shortened 3 flights, the wide search 5 others).
+    fn portfolio(self) -> Vec<Params> {
+        match self {
+            Effort::Fast | Effort::Default => vec![self.params()],
+            Effort::Max => vec![
+                self.params(),
+                Params {
+                    pool: 8,
+                    refine: 4,
+                    narrow: 16,
+                    budget: 600,
+                    wide: 800,
+                    ..Effort::Default.params()
+                },
+            ],
+        }
+    }
+}
+
+/// Every search of `effort`'s portfolio; the shortest flight wins, the
+/// first on ties (so adding searches never makes a flight longer).
+fn portfolio(ctx: &Ctx, sensors: &[usize], effort: Effort, seed: u64) -> Option<Vec<Step>> {
+    let mut best: Option<Vec<Step>> = None;
+    for p in effort.portfolio() {
+        if let Some(steps) = restarts(ctx, sensors, &p, seed) {
+            if best.as_ref().is_none_or(|b| steps.len() < b.len()) {
+                best = Some(steps);
+            }
+        }
+    }
+    best
 }
 
 /// Planner settings.
@@ -446,7 +484,6 @@ pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanE
     targets.push(start);
     let graph = Geodesic::new(Kind::Planning, world.zones(), world.area(), &targets);
     let ctx = Ctx { world, graph: &graph, start, start_target: n };
-    let p = cfg.effort.params();
     let all: Vec<usize> = (0..n).collect();
     let mut warnings = Vec::new();
     let mut wanted = all.clone();
@@ -455,7 +492,7 @@ pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanE
     // for 1000 sensors). Such days go straight to the fallback, which reads
     // as many as fit and warns about the rest.
     let searchable = |sensors: &[usize]| sensors.len() <= MAX_MOVES;
-    let first = if searchable(&all) { restarts(&ctx, &all, &p, cfg.seed) } else { None };
+    let first = if searchable(&all) { portfolio(&ctx, &all, cfg.effort, cfg.seed) } else { None };
     let steps = match first {
         Some(steps) => steps,
         None => {
@@ -468,7 +505,7 @@ pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanE
                 });
             }
             let retry = if wanted.len() < n && searchable(&wanted) {
-                restarts(&ctx, &wanted, &p, cfg.seed)
+                portfolio(&ctx, &wanted, cfg.effort, cfg.seed)
             } else {
                 None
             };

@@ -119,3 +119,37 @@ fn the_24_dd_mm_days_from_the_spec_start() {
     fly_all(&web, &dates, start, out.path());
     referee(&web, out.path(), start, &dates);
 }
+
+/// `--effort max` is never worse than default and pays off somewhere: on
+/// these days (from a 48-day probe) its extra searches found shorter
+/// flights. Each max flight passed the final check inside `job::run`.
+#[test]
+fn max_effort_is_never_worse_than_default_and_sometimes_better() {
+    if !slow_tests_enabled() {
+        eprintln!("note: slow real-data suite skipped (set AQMAPS_SLOW_TESTS=1)");
+        return;
+    }
+    let Some(web) = webserver() else { return };
+    let src = DirSource::new(&web).unwrap();
+    let start = Point::new(-3.188396, 55.944425);
+    let days = ["2020-01-01", "2020-04-15", "2020-07-15", "2021-07-15"];
+    let moves: Vec<(usize, usize)> = days
+        .par_iter()
+        .map(|d| {
+            let date = NaiveDate::parse_from_str(d, "%Y-%m-%d").unwrap();
+            let fly = |effort| {
+                let job = Job { date, start, seed: 5678, effort };
+                let o = job::run(&src, job).unwrap_or_else(|e| panic!("{date}: {e}"));
+                assert!(o.complete(), "{date} {effort:?}: incomplete");
+                o.report.moves
+            };
+            (fly(Effort::Default), fly(Effort::Max))
+        })
+        .collect();
+    for (d, (default, max)) in days.iter().zip(&moves) {
+        eprintln!("{d}: default {default}, max {max}");
+        assert!(max <= default, "{d}: max {max} moves, default {default}");
+    }
+    let (default, max): (usize, usize) = moves.iter().fold((0, 0), |(a, b), (d, m)| (a + d, b + m));
+    assert!(max < default, "max found nothing shorter on these days ({max} vs {default})");
+}
