@@ -368,16 +368,21 @@ fn flight_row(
             let stats = crate::stats::FlightStats::of_outcome(&outcome, speed);
             row.metres = stats.metres;
             row.duration_seconds = stats.seconds;
-            if let Some((loc, _, reading)) = outcome.no_reading().first() {
-                row.failure = Some(format!(
-                    "bad data: sensor {loc} was read but gave no reading ({reading:?})"
-                ));
-            } else if !row.complete {
-                row.failure = Some(if row.sensors_read < row.sensors {
-                    format!("read {} of {} sensors", row.sensors_read, row.sensors)
-                } else {
-                    "did not return to the start".into()
-                });
+            let mut reasons: Vec<String> = outcome
+                .no_reading()
+                .iter()
+                .map(|(loc, _, reading)| {
+                    format!("bad data: sensor {loc} was read but gave no reading ({reading:?})")
+                })
+                .collect();
+            if row.sensors_read < row.sensors {
+                reasons.push(format!("read {} of {} sensors", row.sensors_read, row.sensors));
+            }
+            if !outcome.report.returned {
+                reasons.push("did not return to the start".into());
+            }
+            if !reasons.is_empty() {
+                row.failure = Some(reasons.join("; "));
             }
             if let Some(dir) = out {
                 if let Err(e) = job::write_reports(&dir, &outcome).and_then(|_| {

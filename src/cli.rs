@@ -35,7 +35,7 @@ pub struct Cli {
 
 const EXIT_CODES: &str = "Exit codes: 0 success; 1 a check failed or a flight is incomplete; \
 2 bad command line; 3 input data missing or invalid (server down, bad JSON, ...); \
-4 a legal flight was written but is incomplete (unreachable sensors, or bad data); 5 cannot write output; \
+4 a flight breaking no rule was written, but some sensors were unreachable or gave bad data; 5 cannot write output; \
 70 internal error (nothing written)";
 
 #[derive(Debug, Subcommand)]

@@ -67,9 +67,10 @@ pub enum ExitCode {
     Usage,
     /// Input data could not be fetched or is invalid.
     Data,
-    /// A legal flight was written, but it is not complete: some sensors
-    /// could not be reached (reported grey), or one with a good battery
-    /// gave no reading (bad data).
+    /// A flight that breaks no rule was written, but not every sensor gave
+    /// a good reading: some could not be reached (reported grey), or one
+    /// with a good battery gave no reading (bad data, which the referee
+    /// counts against "valid").
     Partial,
     /// An output file could not be written.
     Write,

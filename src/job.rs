@@ -4,8 +4,9 @@
 //!
 //! Nothing is written unless the check passed: a broken rule is an
 //! internal error. Bad data (a good battery but no usable reading) is not:
-//! such a flight is returned, and is legal but not complete. This module
-//! does not parse command lines or print.
+//! such a flight is returned (it breaks no rule, but the referee's
+//! "valid" counts bad data against it). This module does not parse
+//! command lines or print.
 
 use std::io::Write;
 use std::path::Path;
@@ -55,7 +56,8 @@ pub struct Outcome {
 }
 
 impl Outcome {
-    /// True when every sensor was read and the drone returned.
+    /// True when all is well: no rule broken, no bad data, every sensor
+    /// read and the drone back (exit 0).
     pub fn complete(&self) -> bool {
         self.report.legal() && self.report.complete()
     }

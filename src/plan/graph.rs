@@ -31,7 +31,11 @@ pub enum Kind {
 #[derive(Clone, Debug)]
 pub struct Geodesic {
     kind: Kind,
+    /// Where each target is measured to: the target, or its anchor just
+    /// outside the zone it lies in (planning graph only).
     targets: Vec<Point>,
+    /// Distance from each anchor to its real target (0 for most).
+    extra: Vec<f64>,
     /// Per target, the corners it connects to with their distance to it,
     /// nearest first (so [`Geodesic::to_target`] can stop early).
     via: Vec<Vec<(f64, Point)>>,
@@ -141,8 +145,10 @@ pub fn clear(kind: Kind, zones: &[NoFlyZone], a: Point, b: Point) -> bool {
 }
 
 /// How deep inside a zone a point must be for the bound graph to call a
-/// segment through it blocked (degrees, ≈ 0.1 µm): far above the rounding of
-/// the test points, far below anything that changes a move count.
+/// segment through it blocked, relative to the size of the coordinates
+/// (for longitudes and latitudes: 1e-12° at most 1.8e-10°, under 0.02 mm):
+/// far above the rounding of the test points (about 1e-16 relative), far
+/// below anything that changes a move count.
 const DEEP: f64 = 1e-12;
 
 /// Does the segment `a → b` provably pass through the polygon's interior?
@@ -150,7 +156,7 @@ const DEEP: f64 = 1e-12;
 /// The segment is cut where it meets the polygon's edges (crossings,
 /// touched corners, ends of collinear overlaps), and the midpoint of each
 /// piece is tested: blocked when one lies strictly inside and more than
-/// [`DEEP`] from every edge. A "blocked" answer is therefore certain
+/// [`DEEP`] (scaled by the coordinates' size) from every edge. A "blocked" answer is therefore certain
 /// (the midpoint is within rounding of the segment), while a segment that
 /// only grazes a corner or runs along an edge is free, even where zones
 /// overlap or share corners up to rounding. Missing a cut can only make an
@@ -181,8 +187,11 @@ fn enters_deeply(poly: &crate::geometry::Polygon, a: Point, b: Point) -> bool {
         }
     }
     cuts.sort_by(f64::total_cmp);
+    let scale =
+        [a.x, a.y, b.x, b.y, lo.x, lo.y, hi.x, hi.y].iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    let margin = DEEP * scale;
     let deep = |m: Point| {
-        poly.contains_interior(m) && poly.edges().all(|(p, q)| point_segment_dist(m, p, q) > DEEP)
+        poly.contains_interior(m) && poly.edges().all(|(p, q)| point_segment_dist(m, p, q) > margin)
     };
     cuts.windows(2).any(|w| {
         let t = 0.5 * (w[0] + w[1]);
@@ -224,9 +233,48 @@ fn planning_corners(zones: &[NoFlyZone]) -> Vec<Point> {
     out
 }
 
+/// For the planning graph: where to measure to a target that lies inside
+/// or on a zone (a sensor read from outside its building), which no
+/// segment may reach: just outside the nearest edge, `INFLATE` off it.
+/// `None` when the target is free, or when that point is not free either.
+fn anchor_outside(zones: &[NoFlyZone], t: Point) -> Option<Point> {
+    let zone = zones.iter().find(|z| z.polygon.contains_closed(t))?;
+    let poly = &zone.polygon;
+    let ccw = poly.signed_area2() > 0.0;
+    let (a, b) = poly.edges().min_by(|e, f| {
+        point_segment_dist(t, e.0, e.1).total_cmp(&point_segment_dist(t, f.0, f.1))
+    })?;
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let len2 = dx * dx + dy * dy;
+    if len2 == 0.0 {
+        return None;
+    }
+    let u = (((t.x - a.x) * dx + (t.y - a.y) * dy) / len2).clamp(0.0, 1.0);
+    let len = len2.sqrt();
+    // The outward normal: right of the edge for a counter-clockwise ring.
+    let s = if ccw { 1.0 } else { -1.0 };
+    let (nx, ny) = (s * dy / len, -s * dx / len);
+    let q = Point::new(a.x + u * dx + nx * INFLATE, a.y + u * dy + ny * INFLATE);
+    let free = !zones.iter().any(|z| z.polygon.contains_closed(q));
+    free.then_some(q)
+}
+
 impl Geodesic {
     /// Builds the graph for `targets` under `kind`.
+    ///
+    /// In the planning graph a target inside or on a zone is measured to
+    /// its anchor just outside the nearest edge (see `anchor_outside`),
+    /// plus the anchor's distance to it; otherwise such a target would be
+    /// at an infinite distance and give the beam no direction.
     pub fn new(kind: Kind, zones: &[NoFlyZone], area: Rect, targets: &[Point]) -> Geodesic {
+        let (anchors, extra): (Vec<Point>, Vec<f64>) = targets
+            .iter()
+            .map(|&t| match kind {
+                Kind::Planning => anchor_outside(zones, t).map_or((t, 0.0), |a| (a, a.dist(t))),
+                Kind::Bound => (t, 0.0),
+            })
+            .unzip();
+        let targets = &anchors[..];
         let verts: Vec<Point> = match kind {
             Kind::Planning => planning_corners(zones)
                 .into_iter()
@@ -276,7 +324,7 @@ impl Geodesic {
                 if !sees[t][u] {
                     continue;
                 }
-                let du = targets[t].dist(verts[u]);
+                let du = extra[t] + targets[t].dist(verts[u]);
                 for v in 0..nv {
                     let c = du + vv[u * nv + v];
                     if c < tv[t * nv + v] {
@@ -290,11 +338,11 @@ impl Geodesic {
             tt[a * nt + a] = 0.0;
             for b in (a + 1)..nt {
                 let d = if clear(kind, zones, targets[a], targets[b]) {
-                    targets[a].dist(targets[b])
+                    extra[a] + extra[b] + targets[a].dist(targets[b])
                 } else {
                     (0..nv)
                         .filter(|&v| sees[b][v])
-                        .map(|v| tv[a * nv + v] + verts[v].dist(targets[b]))
+                        .map(|v| tv[a * nv + v] + verts[v].dist(targets[b]) + extra[b])
                         .fold(f64::INFINITY, f64::min)
                 };
                 tt[a * nt + b] = d;
@@ -317,7 +365,7 @@ impl Geodesic {
                 row
             })
             .collect();
-        Geodesic { kind, targets: targets.to_vec(), via, tt, grid }
+        Geodesic { kind, targets: anchors.clone(), extra, via, tt, grid }
     }
 
     /// [`crate::world::World::move_is_legal`] with a shortcut: only the
@@ -383,7 +431,7 @@ impl Geodesic {
             Kind::Bound => clear(self.kind, zones, p, target),
         };
         if visible {
-            return p.dist(target);
+            return p.dist(target) + self.extra[t];
         }
         // The minimum over all corners; corners farther from the target
         // than the best so far cannot win (p.dist(v) ≥ 0).
@@ -485,5 +533,25 @@ mod tests {
             let expected = 0.5f64.hypot(0.4) + 0.1 + 1.0 + 0.5f64.hypot(0.5);
             assert!((d - expected).abs() < 1e-9, "{dx} {dy}: {d} vs {expected}");
         }
+    }
+
+    #[test]
+    fn a_target_inside_a_zone_is_measured_through_a_point_outside_its_wall() {
+        // A 0.001 square; the target 0.00005 inside its top edge, the other
+        // target below the square.
+        let zones = [square(0.0, 0.0, 0.001, 0.001)];
+        let t = [Point::new(0.0005, 0.00095), Point::new(0.0005, -0.0005)];
+        let g = Geodesic::new(Kind::Planning, &zones, BIG, &t);
+        let d = g.between(0, 1);
+        // Round a corner: at least the way to the top edge and back down.
+        assert!(d.is_finite() && d > 0.0005 + 0.001 + 0.00005, "{d}");
+        assert!(d < 0.0035, "{d}");
+        // From straight above, the distance is to the wall plus the way in.
+        let above = g.to_target(&zones, Point::new(0.0005, 0.0015), 0);
+        assert!((above - 0.00055).abs() < 1e-4, "{above}");
+        // The bound graph never uses anchors: no way in (`bound` then uses
+        // the straight distance, as the read disk is not clear).
+        let b = Geodesic::new(Kind::Bound, &zones, BIG, &t);
+        assert!(b.between(0, 1).is_infinite());
     }
 }

@@ -222,6 +222,38 @@ fn a_sensor_deep_inside_a_building_is_grey_with_exit_4() {
     assert!(run.err().contains("no position within 0.0002 of it can be reached"));
 }
 
+/// A building over three sample sensors: one deep inside (grey), two with
+/// their centres inside but near a wall, readable from outside. Those used
+/// to have no distance in the planning graph, the beam could not finish
+/// and the nearest-first fallback flew 98 moves; now the graph measures to
+/// a point just outside the nearest wall and the beam flies the day.
+#[test]
+fn sensors_inside_a_building_near_its_wall_are_read_by_a_short_flight() {
+    let d = Data::sample();
+    let (cx, cy, half) = (-3.1855, 55.9432, 0.0005);
+    d.add_zone("Bunker", polygon(&square(cx, cy, half)));
+    let run = fly_with(&d, START, &["--json"]);
+    flew(&run, &d, START, 4);
+    let inside_read = run.readings()["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["geometry"]["type"] == "Point")
+        .filter(|f| {
+            let c = &f["geometry"]["coordinates"];
+            let (x, y) = (c[0].as_f64().unwrap(), c[1].as_f64().unwrap());
+            (x - cx).abs() < half && (y - cy).abs() < half
+        })
+        .filter(|f| f["properties"].get("marker-symbol").is_some())
+        .count();
+    assert_eq!(inside_read, 2, "sensors inside the building that were read");
+    let v: Value = serde_json::from_slice(&run.out.stdout).unwrap();
+    assert_eq!(v["sensors_read"], 32, "{v}");
+    let (moves, bound) = (v["moves"].as_u64().unwrap(), v["lower_bound"].as_u64().unwrap());
+    // A normal gap is about 11 moves; the fallback's was 34.
+    assert!(moves <= bound + 20, "{moves} moves, lower bound {bound}");
+}
+
 #[test]
 fn a_sensor_outside_the_area_is_noted_and_grey_with_exit_4() {
     let d = Data::sample();
@@ -697,6 +729,37 @@ fn a_good_battery_without_a_reading_is_flown_and_reported_with_exit_4() {
         let reason = b["failures"][0]["reason"].as_str().unwrap();
         assert!(reason.starts_with(&format!("bad data: sensor {loc}")), "{b}");
     }
+}
+
+/// Bad data and unreachable sensors (the bunker covers one sample sensor,
+/// and a second is moved to its centre) on one day: batch names both.
+#[test]
+fn batch_names_every_reason_a_flight_is_not_all_good() {
+    let d = Data::sample();
+    let bad = d.edit_first(|r| {
+        r["reading"] = json!("NaN");
+        r["battery"] = json!(50);
+    });
+    let (cx, cy) = (-3.1855, 55.9432);
+    d.add_zone("Bunker", polygon(&square(cx, cy, 0.0005)));
+    let hidden = d.records()[1]["location"].as_str().unwrap().to_string();
+    d.details(&hidden, cx, cy);
+    let out = aqmaps()
+        .args(["batch", "--dates", DATE, "--start", START, "--effort", "fast", "--json"])
+        .arg("--data")
+        .arg(d.path())
+        .output()
+        .unwrap();
+    assert_eq!(code(&out), 1, "{}", stderr(&out));
+    let b: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let reason = b["failures"][0]["reason"].as_str().unwrap();
+    assert_eq!(
+        reason,
+        format!(
+            "bad data: sensor {bad} was read but gave no reading (\"NaN\"); read 31 of 33 sensors"
+        ),
+        "{b}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
