@@ -43,6 +43,12 @@ pub struct Geodesic {
     tt: Vec<f64>,
     /// Speed-ups for the beam search (planning graph only).
     grid: Grid,
+    /// Planning graph only, when some of its distances are infinite: the
+    /// bound graph of the same targets, whose distances stand in for them.
+    /// The planning graph's inflated corners and no-touching rule can shut
+    /// a gap that exact moves still pass (a corridor narrower than twice
+    /// the inflation); without a finite estimate the beam has no direction.
+    relaxed: Option<Box<Geodesic>>,
 }
 
 /// Cached answers on grids over the area, to keep the beam search fast.
@@ -267,6 +273,7 @@ impl Geodesic {
     /// plus the anchor's distance to it; otherwise such a target would be
     /// at an infinite distance and give the beam no direction.
     pub fn new(kind: Kind, zones: &[NoFlyZone], area: Rect, targets: &[Point]) -> Geodesic {
+        let raw_targets = targets;
         let (anchors, extra): (Vec<Point>, Vec<f64>) = targets
             .iter()
             .map(|&t| match kind {
@@ -365,7 +372,16 @@ impl Geodesic {
                 row
             })
             .collect();
-        Geodesic { kind, targets: anchors.clone(), extra, via, tt, grid }
+        let relaxed = (kind == Kind::Planning && tt.iter().any(|d| d.is_infinite())).then(|| {
+            let relaxed = Geodesic::new(Kind::Bound, zones, area, raw_targets);
+            for (d, r) in tt.iter_mut().zip(&relaxed.tt) {
+                if d.is_infinite() {
+                    *d = *r;
+                }
+            }
+            Box::new(relaxed)
+        });
+        Geodesic { kind, targets: anchors.clone(), extra, via, tt, grid, relaxed }
     }
 
     /// [`crate::world::World::move_is_legal`] with a shortcut: only the
@@ -442,7 +458,10 @@ impl Geodesic {
             }
             best = best.min(p.dist(v) + d);
         }
-        best
+        match &self.relaxed {
+            Some(relaxed) if best.is_infinite() => relaxed.to_target(zones, p, t),
+            _ => best,
+        }
     }
 }
 
@@ -553,5 +572,21 @@ mod tests {
         // the straight distance, as the read disk is not clear).
         let b = Geodesic::new(Kind::Bound, &zones, BIG, &t);
         assert!(b.between(0, 1).is_infinite());
+    }
+
+    #[test]
+    fn a_gap_too_narrow_for_planning_corners_still_gets_a_finite_estimate() {
+        // A wall across the area with a 1e-5 gap: the inflated corners at
+        // the gap fall inside the other half, those at the ends outside the
+        // area, so the planning graph alone connects nothing.
+        let g = 5e-6;
+        let zones = [square(-10.0, -0.01, -g, 0.01), square(g, -0.01, 10.0, 0.01)];
+        let t = [Point::new(-1.0, -1.0), Point::new(2.0, 1.0)];
+        let p = Geodesic::new(Kind::Planning, &zones, BIG, &t);
+        let b = Geodesic::new(Kind::Bound, &zones, BIG, &t);
+        let d = p.between(0, 1);
+        assert!(d.is_finite(), "{d}");
+        assert_eq!(d, b.between(0, 1));
+        assert!(p.to_target(&zones, Point::new(0.5, -2.0), 1).is_finite());
     }
 }
