@@ -51,6 +51,10 @@ pub struct BeamConfig {
     pub max_moves: usize,
 }
 
+/// The return is weighted a little above its estimate, so that the beam
+/// heads home rather than wandering once every sensor is read.
+const RETURN_WEIGHT: f64 = 1.05;
+
 /// Estimated moves between reading one sensor and reading the next.
 pub fn leg_estimate(d: f64) -> f64 {
     ((d - 2.0 * READ_RANGE) / MOVE_LENGTH).max(1.0)
@@ -89,7 +93,11 @@ impl<'a> Estimates<'a> {
         let m = order.len();
         let mut suffix = vec![0.0; m + 1];
         if m > 0 {
-            suffix[m - 1] = ret_estimate(graph.between(order[m - 1], start_target));
+            // Weighted as in `h` once everything is read: otherwise, with a
+            // long way home, a drone hovering just short of the last sensor
+            // looks closer to done than one that has read it, and the beam
+            // never reads it.
+            suffix[m - 1] = RETURN_WEIGHT * ret_estimate(graph.between(order[m - 1], start_target));
             for k in (0..m - 1).rev() {
                 suffix[k] = leg_estimate(graph.between(order[k], order[k + 1])) + suffix[k + 1];
             }
@@ -130,7 +138,7 @@ impl<'a> Estimates<'a> {
             x.max(1.0) + 0.05 * x.max(0.0) + self.suffix[next] - self.saved(mask)
         } else {
             let d = self.graph.to_target(zones, pos, self.start_target);
-            ((d - RETURN_RANGE) / MOVE_LENGTH).max(0.0) * 1.05
+            ((d - RETURN_RANGE) / MOVE_LENGTH).max(0.0) * RETURN_WEIGHT
         }
     }
 
@@ -282,4 +290,39 @@ fn backtrack(layers: &[Vec<Node>]) -> Vec<Step> {
     }
     steps.reverse();
     steps
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Point;
+    use crate::plan::graph::Kind;
+    use crate::world::{Reading, Sensor, CONFINEMENT};
+
+    /// One sensor 0.0066 west of the start, nothing in the way: a long way
+    /// home after the only read. The beam used to hover just short of the
+    /// sensor (that looked closer to done than having read it) until it ran
+    /// out of moves.
+    #[test]
+    fn a_long_way_home_after_the_last_read_does_not_stop_the_beam_reading() {
+        let s = Point::new(-3.191458532500938, 55.943571967960125);
+        let start = Point::new(-3.184894085339886, 55.94295183927689);
+        let sensor = Sensor {
+            location: "a.b.c".into(),
+            position: s,
+            battery: 50.0,
+            reading: Reading::Value(1.0),
+        };
+        let world = World::new(vec![sensor], vec![], CONFINEMENT).unwrap();
+        let graph = Geodesic::new(Kind::Planning, world.zones(), world.area(), &[s, start]);
+        let order = [0];
+        let est = Estimates::new(&world, &graph, &order, 1);
+        for width in [1, 6, 48] {
+            let cfg = BeamConfig { width, cell: 2e-5, max_moves: MAX_MOVES };
+            let steps = search(&est, start, &cfg).expect("a flight");
+            assert_eq!(steps.iter().filter(|(_, r)| r.is_some()).count(), 1);
+            // Straight there and back: about 2 × 0.0066 / 0.0003 moves.
+            assert!(steps.len() <= 46, "width {width}: {} moves", steps.len());
+        }
+    }
 }
