@@ -5,7 +5,7 @@
 //! files, or a legal flight (checked) with warnings and exit code 4. The
 //! README's table of inputs and outcomes is this file.
 //!
-//! Also the regression tests for what fuzzing found (see fuzz/README.md).
+//! What fuzzing found is replayed by `fuzz_regressions.rs` (see fuzz/README.md).
 
 use std::io::{Read, Write};
 use std::net::TcpListener;
