@@ -18,7 +18,7 @@ use crate::error::{Error, ExitCode};
 use crate::geometry::Point;
 use crate::job::{self, Job};
 use crate::plan::{Effort, Warning};
-use crate::source::{DataSource, DirSource, HttpSource, SampleSource};
+use crate::source::{read_text_file, DataSource, DirSource, HttpSource, SampleSource};
 
 /// Plan and simulate the daily flight of an air-quality drone.
 ///
@@ -545,15 +545,11 @@ fn fly(
     Ok(if outcome.complete() { ExitCode::Success } else { ExitCode::Partial })
 }
 
-fn read_text(path: &Path) -> Result<String, Error> {
-    crate::source::read_text_file(path)
-}
-
 fn check(a: CheckArgs) -> Result<ExitCode, Error> {
     let src = source(&a.source)?;
     let world = crate::source::load_day(src.as_ref(), a.date)?.world;
-    let flightpath = read_text(&a.flightpath)?;
-    let readings = a.readings.as_deref().map(read_text).transpose()?;
+    let flightpath = read_text_file(&a.flightpath)?;
+    let readings = a.readings.as_deref().map(read_text_file).transpose()?;
     let report = crate::check::check_files(&flightpath, readings.as_deref(), &world, a.start);
     if a.json {
         println!("{}", report.to_json());
@@ -586,7 +582,7 @@ fn export(a: ExportArgs) -> Result<ExitCode, Error> {
     use crate::export::{ExportOptions, Route, WaypointSelection};
     let src = source(&a.source)?;
     let world = crate::source::load_day(src.as_ref(), a.date)?.world;
-    let text = read_text(&a.flightpath)?;
+    let text = read_text_file(&a.flightpath)?;
     let report = crate::check::check_files(&text, None, &world, a.start);
     if !report.legal() {
         for v in report.violations.iter().chain(&report.bad_data).take(5) {
@@ -702,7 +698,7 @@ fn run_batch(a: BatchArgs) -> Result<ExitCode, Error> {
     let src = source(&a.source)?;
     let starts = match (&a.start, &a.starts) {
         (Some(p), _) => vec![*p],
-        (None, Some(path)) => parse_starts_file(&read_text(path)?, path)?,
+        (None, Some(path)) => parse_starts_file(&read_text_file(path)?, path)?,
         (None, None) => return Err(Error::Usage("give --start or --starts".into())),
     };
     let dates = match (a.from, a.to) {

@@ -66,8 +66,9 @@ pub fn leg_costs(world: &World, start: Point, sensors: &[usize]) -> Vec<Vec<u32>
         // An infinite graph distance (targets the relaxed graph cannot
         // connect, e.g. a start sealed in a courtyard) falls back to the
         // straight one, which is always a valid lower bound.
-        if clear[a] && clear[b] && geo.between(a, b).is_finite() {
-            geo.between(a, b).max(straight)
+        let round = geo.between(a, b);
+        if clear[a] && clear[b] && round.is_finite() {
+            round.max(straight)
         } else {
             straight
         }

@@ -381,7 +381,7 @@ impl Geodesic {
             }
             Box::new(relaxed)
         });
-        Geodesic { kind, targets: anchors.clone(), extra, via, tt, grid, relaxed }
+        Geodesic { kind, targets: anchors, extra, via, tt, grid, relaxed }
     }
 
     /// [`crate::world::World::move_is_legal`] with a shortcut: only the

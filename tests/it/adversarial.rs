@@ -181,6 +181,14 @@ fn flew(run: &Run, data: &Data, start: &str, code: i32) {
     let err = run.err();
     assert_eq!(run.code(), code, "{err}");
     assert_eq!(run.files(), ["flightpath-01-01-2020.txt", "readings-01-01-2020.geojson"]);
+    let (_, v) = check_json(run, data, start);
+    assert_eq!(v["valid"], true, "{v}");
+    assert_eq!(v["returned"], true, "{v}");
+    assert_eq!(v["complete"], code == 0, "{v}");
+}
+
+/// `aqmaps check --json` on the reports `run` wrote: exit code and report.
+fn check_json(run: &Run, data: &Data, start: &str) -> (i32, Value) {
     let out = aqmaps()
         .args(["check", "--date", DATE, "--start", start, "--json", "--data"])
         .arg(data.path())
@@ -188,10 +196,20 @@ fn flew(run: &Run, data: &Data, start: &str, code: i32) {
         .current_dir(run.dir.path())
         .output()
         .unwrap();
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(v["valid"], true, "{v}");
-    assert_eq!(v["returned"], true, "{v}");
-    assert_eq!(v["complete"], code == 0, "{v}");
+    (code(&out), serde_json::from_slice(&out.stdout).unwrap())
+}
+
+/// `aqmaps batch --json` over the one day of `data`: exit code and summary.
+fn batch_json(data: &Data) -> (i32, Value) {
+    let out = aqmaps()
+        .args(["batch", "--dates", DATE, "--start", START, "--effort", "fast", "--json"])
+        .arg("--data")
+        .arg(data.path())
+        .output()
+        .unwrap();
+    let summary =
+        serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {}", stderr(&out)));
+    (code(&out), summary)
 }
 
 /// The sensor is grey, without a symbol, and named in a warning.
@@ -704,27 +722,14 @@ fn a_good_battery_without_a_reading_is_flown_and_reported_with_exit_4() {
         let v: Value = serde_json::from_slice(&run.out.stdout).unwrap();
         assert_eq!(v["no_reading"][0]["location"], json!(loc), "{v}");
         assert_eq!(v["sensors_read"], 33, "{v}");
-        let out = aqmaps()
-            .args(["check", "--date", DATE, "--start", START, "--json", "--data"])
-            .arg(d.path())
-            .args(["flightpath-01-01-2020.txt", "readings-01-01-2020.geojson"])
-            .current_dir(run.dir.path())
-            .output()
-            .unwrap();
-        assert_eq!(code(&out), 1);
-        let c: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let (exit, c) = check_json(&run, &d, START);
+        assert_eq!(exit, 1, "{c}");
         assert_eq!(c["violations"].as_array().unwrap().len(), 0, "{c}");
         assert_eq!(c["bad_data"].as_array().unwrap().len(), 1, "{c}");
         assert_eq!((&c["returned"], &c["sensors_read"]), (&json!(true), &json!(33)), "{c}");
         // batch counts it as a failure, with the reason.
-        let out = aqmaps()
-            .args(["batch", "--dates", DATE, "--start", START, "--effort", "fast", "--json"])
-            .arg("--data")
-            .arg(d.path())
-            .output()
-            .unwrap();
-        assert_eq!(code(&out), 1, "{}", stderr(&out));
-        let b: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let (exit, b) = batch_json(&d);
+        assert_eq!(exit, 1, "{b}");
         assert_eq!((&b["legal"], &b["complete"]), (&json!(0), &json!(1)), "{b}");
         let reason = b["failures"][0]["reason"].as_str().unwrap();
         assert!(reason.starts_with(&format!("bad data: sensor {loc}")), "{b}");
@@ -744,14 +749,8 @@ fn batch_names_every_reason_a_flight_is_not_all_good() {
     d.add_zone("Bunker", polygon(&square(cx, cy, 0.0005)));
     let hidden = d.records()[1]["location"].as_str().unwrap().to_string();
     d.details(&hidden, cx, cy);
-    let out = aqmaps()
-        .args(["batch", "--dates", DATE, "--start", START, "--effort", "fast", "--json"])
-        .arg("--data")
-        .arg(d.path())
-        .output()
-        .unwrap();
-    assert_eq!(code(&out), 1, "{}", stderr(&out));
-    let b: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (exit, b) = batch_json(&d);
+    assert_eq!(exit, 1, "{b}");
     let reason = b["failures"][0]["reason"].as_str().unwrap();
     assert_eq!(
         reason,

@@ -6,7 +6,7 @@
 //! Slow (a few minutes): it runs in CI (where `CI` is set, and where the
 //! data missing is a failure) or with `AQMAPS_SLOW_TESTS=1`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use aqmaps::geometry::Point;
@@ -17,6 +17,17 @@ use chrono::{Datelike, NaiveDate};
 use rayon::prelude::*;
 
 use crate::util::{shared, slow_tests_enabled, webserver};
+
+/// The real web-server data when the slow suite runs (in CI, where missing
+/// data fails the test, or with `AQMAPS_SLOW_TESTS=1`); `None`, with a
+/// note, otherwise.
+fn slow_suite_data() -> Option<PathBuf> {
+    if !slow_tests_enabled() {
+        eprintln!("note: slow real-data suite skipped (set AQMAPS_SLOW_TESTS=1)");
+        return None;
+    }
+    webserver()
+}
 
 /// Flies every date from `start`, asserts each flight is legal, complete
 /// and above its lower bound, writes the reports into `out`; returns moves.
@@ -74,11 +85,7 @@ fn referee(web: &Path, out: &Path, start: Point, dates: &[NaiveDate]) {
 
 #[test]
 fn every_real_day_from_the_markers_start_is_legal_complete_and_returned() {
-    if !slow_tests_enabled() {
-        eprintln!("note: slow real-data suite skipped (set AQMAPS_SLOW_TESTS=1)");
-        return;
-    }
-    let Some(web) = webserver() else { return };
+    let Some(web) = slow_suite_data() else { return };
     let start = Point::new(-3.188396, 55.944425);
     let from = NaiveDate::from_ymd_opt(2020, 1, 1).unwrap();
     let to = NaiveDate::from_ymd_opt(2021, 12, 31).unwrap();
@@ -105,11 +112,7 @@ fn every_real_day_from_the_markers_start_is_legal_complete_and_returned() {
 
 #[test]
 fn the_24_dd_mm_days_from_the_spec_start() {
-    if !slow_tests_enabled() {
-        eprintln!("note: slow real-data suite skipped (set AQMAPS_SLOW_TESTS=1)");
-        return;
-    }
-    let Some(web) = webserver() else { return };
+    let Some(web) = slow_suite_data() else { return };
     let start = Point::new(-3.1878, 55.9444);
     let dates: Vec<NaiveDate> = [2020, 2021]
         .iter()
@@ -125,11 +128,7 @@ fn the_24_dd_mm_days_from_the_spec_start() {
 /// flights. Each max flight passed the final check inside `job::run`.
 #[test]
 fn max_effort_is_never_worse_than_default_and_sometimes_better() {
-    if !slow_tests_enabled() {
-        eprintln!("note: slow real-data suite skipped (set AQMAPS_SLOW_TESTS=1)");
-        return;
-    }
-    let Some(web) = webserver() else { return };
+    let Some(web) = slow_suite_data() else { return };
     let src = DirSource::new(&web).unwrap();
     let start = Point::new(-3.188396, 55.944425);
     let days = ["2020-01-01", "2020-04-15", "2020-07-15", "2021-07-15"];
