@@ -18,7 +18,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use aqmaps::check::check_files;
-use aqmaps::flight::{in_read_range, in_return_range, Flight, FlightBuilder, Heading};
+use aqmaps::flight::{Flight, FlightBuilder, Heading};
 use aqmaps::geometry::{segments_cross_properly, Point};
 use aqmaps::report::{flightpath_name, readings_name, write_flightpath, write_readings};
 use aqmaps::source::{load_day, SampleSource};
@@ -84,16 +84,19 @@ fn base_flight(world: &World, start: Point) -> Flight {
     let mut builder = FlightBuilder::new(world, start).expect("the start is free");
     for i in order {
         let target = world.sensors()[i].position;
-        let path =
-            leg(world, builder.position(), target, READ_RANGE, &|q| in_read_range(q, target))
-                .unwrap_or_else(|| panic!("no path to sensor {i}"));
+        let path = leg(world, builder.position(), target, READ_RANGE, &|q| {
+            world.rules().in_read_range(q, target)
+        })
+        .unwrap_or_else(|| panic!("no path to sensor {i}"));
         let last = path.len() - 1;
         for (k, &h) in path.iter().enumerate() {
             builder.step(h, (k == last).then_some(i)).expect("A* only takes legal steps");
         }
     }
-    let path = leg(world, builder.position(), start, RETURN_RANGE, &|q| in_return_range(q, start))
-        .expect("a path home");
+    let path = leg(world, builder.position(), start, RETURN_RANGE, &|q| {
+        world.rules().in_return_range(q, start)
+    })
+    .expect("a path home");
     for h in path {
         builder.step(h, None).expect("A* only takes legal steps");
     }
@@ -165,7 +168,7 @@ fn leg(
         }
         let p = nodes[idx].0;
         for h in Heading::ALL {
-            let q = h.apply(p);
+            let q = world.rules().apply(h, p);
             if !world.move_is_legal(p, q) {
                 continue;
             }
@@ -646,7 +649,7 @@ fn cases(source: &SampleSource, world: &World, date: NaiveDate, edge_sensor: usi
     );
 
     let (k, path) = find_detour(world, &base, 4, &|from, to| {
-        let area = world.area();
+        let area = world.area().bbox();
         let outside = !(area.min_x + 1e-6 < to.x
             && to.x < area.max_x - 1e-6
             && area.min_y + 1e-6 < to.y

@@ -1,18 +1,15 @@
 //! A flight as a sequence of legal moves, and the only way to build one.
 //!
 //! [`FlightBuilder`] checks every step as it is added (heading on the
-//! 10° grid, exact length, end strictly inside the confinement area, no
-//! contact with a no-fly zone, reads strictly in range, at most
-//! [`MAX_MOVES`] moves), so a [`Flight`] value is legal by construction. The
-//! independent whole-flight referee is `check`; this module does not plan,
-//! parse or write anything.
+//! 10° grid, exact length, the move strictly inside the world's area, no
+//! contact with a no-fly zone, reads strictly in range, at most the world's
+//! move limit), so a [`Flight`] value is legal by construction. The
+//! same holds for every sortie of a fleet plan: a sortie is a flight from a
+//! depot. The independent whole-flight referee is `check`; this module does
+//! not plan, parse or write anything.
 
 use crate::geometry::Point;
-use crate::world::{World, MAX_MOVES, MOVE_LENGTH, READ_RANGE, RETURN_RANGE};
-
-/// Reads and returns are planned with this much room under the spec's
-/// strict limits, so rounding in the written decimals can never flip them.
-pub const SAFETY: f64 = 1e-10;
+use crate::world::World;
 
 /// A compass heading that is a multiple of 10° in `0..=350`.
 ///
@@ -49,24 +46,7 @@ impl Heading {
     pub fn index(self) -> usize {
         usize::from(self.0 / 10)
     }
-
-    /// Where a move with this heading from `from` ends:
-    /// `(x + 0.0003·cos θ, y + 0.0003·sin θ)`.
-    pub fn apply(self, from: Point) -> Point {
-        let (dx, dy) = STEPS[self.index()];
-        Point::new(from.x + dx, from.y + dy)
-    }
 }
-
-/// The move vectors, computed once in the same way for every caller.
-static STEPS: std::sync::LazyLock<[(f64, f64); 36]> = std::sync::LazyLock::new(|| {
-    let mut steps = [(0.0, 0.0); 36];
-    for (i, s) in steps.iter_mut().enumerate() {
-        let rad = (i as f64 * 10.0).to_radians();
-        *s = (MOVE_LENGTH * rad.cos(), MOVE_LENGTH * rad.sin());
-    }
-    steps
-});
 
 /// One move of the drone.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -87,6 +67,8 @@ pub struct Flight {
     start: Point,
     moves: Vec<Move>,
     read: Vec<bool>,
+    /// The world's return range, for [`Flight::returned`].
+    return_range: f64,
 }
 
 impl Flight {
@@ -120,10 +102,10 @@ impl Flight {
         self.read.iter().filter(|&&r| r).count()
     }
 
-    /// Did the flight end strictly within 0.0003 of its start (after at
-    /// least one move)?
+    /// Did the flight end strictly within the return range (0.0003 on the
+    /// campus) of its start, after at least one move?
     pub fn returned(&self) -> bool {
-        !self.moves.is_empty() && self.end().dist(self.start) < RETURN_RANGE
+        !self.moves.is_empty() && self.end().dist(self.start) < self.return_range
     }
 }
 
@@ -170,9 +152,9 @@ pub enum IllegalMove {
         /// The sensor index.
         sensor: usize,
     },
-    /// The flight would exceed 150 moves.
-    #[error("a flight has at most {MAX_MOVES} moves")]
-    TooLong,
+    /// The flight would exceed the move limit.
+    #[error("a flight has at most {0} moves")]
+    TooLong(usize),
 }
 
 /// Builds a [`Flight`] one checked step at a time.
@@ -182,18 +164,6 @@ pub struct FlightBuilder<'w> {
     flight: Flight,
 }
 
-/// Is `p` strictly in reading range of `sensor`, with the safety margin?
-pub fn in_read_range(p: Point, sensor: Point) -> bool {
-    const LIMIT: f64 = (READ_RANGE - SAFETY) * (READ_RANGE - SAFETY);
-    p.dist2(sensor) < LIMIT
-}
-
-/// Is `p` strictly within return range of `start`, with the safety margin?
-pub fn in_return_range(p: Point, start: Point) -> bool {
-    const LIMIT: f64 = (RETURN_RANGE - SAFETY) * (RETURN_RANGE - SAFETY);
-    p.dist2(start) < LIMIT
-}
-
 impl<'w> FlightBuilder<'w> {
     /// Starts a flight at `start`, which must be a free position.
     pub fn new(world: &'w World, start: Point) -> Result<FlightBuilder<'w>, IllegalMove> {
@@ -201,7 +171,8 @@ impl<'w> FlightBuilder<'w> {
             return Err(IllegalMove::BadStart { lat: start.y, lng: start.x });
         }
         let read = vec![false; world.sensors().len()];
-        Ok(FlightBuilder { world, flight: Flight { start, moves: Vec::new(), read } })
+        let return_range = world.rules().return_range();
+        Ok(FlightBuilder { world, flight: Flight { start, moves: Vec::new(), read, return_range } })
     }
 
     /// The current position.
@@ -222,11 +193,12 @@ impl<'w> FlightBuilder<'w> {
     /// Adds a move, then reads `read` if given. Nothing changes on error.
     pub fn step(&mut self, heading: Heading, read: Option<usize>) -> Result<(), IllegalMove> {
         let n = self.flight.moves.len() + 1;
-        if n > MAX_MOVES {
-            return Err(IllegalMove::TooLong);
+        let rules = self.world.rules();
+        if n > rules.max_moves() {
+            return Err(IllegalMove::TooLong(rules.max_moves()));
         }
         let from = self.position();
-        let to = heading.apply(from);
+        let to = rules.apply(heading, from);
         if !self.world.move_is_legal(from, to) {
             return Err(IllegalMove::Blocked { n, heading: heading.degrees() });
         }
@@ -237,7 +209,7 @@ impl<'w> FlightBuilder<'w> {
             if self.flight.read[sensor] {
                 return Err(IllegalMove::AlreadyRead { n, sensor });
             }
-            if !in_read_range(to, s.position) {
+            if !rules.in_read_range(to, s.position) {
                 return Err(IllegalMove::OutOfRange { n, sensor });
             }
             self.flight.read[sensor] = true;
@@ -255,7 +227,7 @@ impl<'w> FlightBuilder<'w> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::{Reading, Sensor, CONFINEMENT};
+    use crate::world::{Reading, Rules, Sensor, CONFINEMENT, MOVE_LENGTH};
 
     fn world() -> World {
         let s = Sensor {
@@ -278,10 +250,11 @@ mod tests {
     #[test]
     fn moves_have_the_exact_length_and_direction() {
         let p = Point::new(-3.1878, 55.9444);
-        let q = Heading::new(90).unwrap().apply(p);
+        let rules = Rules::campus();
+        let q = rules.apply(Heading::new(90).unwrap(), p);
         assert!((q.y - p.y - 0.0003).abs() < 1e-13 && (q.x - p.x).abs() < 1e-15);
         for h in Heading::ALL {
-            assert!((h.apply(p).dist(p) - MOVE_LENGTH).abs() < 1e-12);
+            assert!((rules.apply(h, p).dist(p) - MOVE_LENGTH).abs() < 1e-12);
         }
     }
 

@@ -97,7 +97,7 @@ impl Outcome {
 /// Checks that `start` is a usable start for `world`, with a clear message.
 pub fn check_start(world: &World, start: Point) -> Result<(), Error> {
     if !start.is_finite() || !world.area().contains_strictly(start) {
-        let a = world.area();
+        let a = world.area().bbox();
         return Err(Error::Usage(format!(
             "start ({}, {}) is not strictly inside the confinement area (latitude {}..{}, longitude {}..{})",
             start.y, start.x, a.min_y, a.max_y, a.min_x, a.max_x

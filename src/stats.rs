@@ -136,7 +136,7 @@ impl FlightStats {
         battery_replacements: Vec<(String, f64)>,
         speed_m_s: f64,
     ) -> FlightStats {
-        let metres = path_length_m(&flight.positions(), Projection::for_area(world.area()));
+        let metres = path_length_m(&flight.positions(), Projection::for_area(world.area().bbox()));
         FlightStats {
             moves: flight.moves().len(),
             metres,

@@ -1,14 +1,18 @@
-//! The validated domain of one day: the sensors to read, the no-fly zones
-//! and the confinement area, plus the spec's constants and marker table.
+//! The validated domain: the sensors to read, the no-fly zones, the area,
+//! the rules' numbers ([`Rules`]) and, for a fleet, the depots; plus the
+//! spec's campus constants and marker table.
 //!
-//! A [`World`] is built only from already-parsed values (see `source` for
-//! the wire formats) and checks its invariants on construction, so the
-//! planner and the checker can rely on them. This module does no I/O and
-//! knows nothing about JSON, HTTP or files.
+//! One model serves both jobs: a campus day is a [`World`] with the campus
+//! rules, the confinement rectangle and no depots; a city is a world read
+//! from a world file. A world is built only from already-parsed values (see
+//! `source` for the wire formats) and checks its invariants on
+//! construction, so the planner and the checker can rely on them. This
+//! module does no I/O and knows nothing about JSON, HTTP or files.
 
-use crate::geometry::{Point, Polygon, Rect};
+use crate::flight::Heading;
+use crate::geometry::{Area, Point, Polygon, Rect};
 
-/// Length of every move, in degrees.
+/// Length of every move on the campus, in degrees.
 pub const MOVE_LENGTH: f64 = 0.0003;
 /// A sensor can be read only strictly within this distance, in degrees.
 pub const READ_RANGE: f64 = 0.0002;
@@ -129,16 +133,282 @@ impl Marker {
 pub struct NoFlyZone {
     /// The building's name (may be empty).
     pub name: String,
-    /// Its outline.
+    /// Its outline (holes, if any, are not part of the zone).
     pub polygon: Polygon,
 }
 
-/// Everything known about one day: sensors, zones and the confinement area.
+/// A launch and landing site of a fleet world.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Depot {
+    /// Its unique name.
+    pub name: String,
+    /// Where it is.
+    pub position: Point,
+}
+
+/// The numbers of the rules: move length, read and return ranges and the
+/// move limit of one flight (or sortie). The campus values are
+/// [`Rules::campus`]; a world file may set others.
+///
+/// # Units
+///
+/// Lengths are degrees, as everywhere (see `geometry`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rules {
+    move_length: f64,
+    read_range: f64,
+    return_range: f64,
+    max_moves: usize,
+    /// The decimals as written (move length, read range, return range),
+    /// for the checker's exact comparisons.
+    exact: [String; 3],
+    /// The 36 move vectors, computed once in the same way for every caller.
+    steps: [(f64, f64); 36],
+    /// Squared read and return limits with the planning safety margin.
+    read_limit2: f64,
+    return_limit2: f64,
+}
+
+/// Reads and returns are planned with this much room (at the campus scale;
+/// other worlds scale it with their ranges) under the strict limits, so
+/// rounding in the written decimals can never flip them.
+pub const SAFETY: f64 = 1e-10;
+
+/// Why a set of rule numbers is not usable.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RulesError {
+    /// A length is not a finite number above zero.
+    #[error("{name} {value} is not a number > 0")]
+    NotPositive {
+        /// Which number.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The move limit is zero.
+    #[error("max_moves must be at least 1")]
+    NoMoves,
+}
+
+impl Rules {
+    /// The campus rules of the spec: moves of 0.0003, reads within 0.0002,
+    /// return within 0.0003, at most 150 moves.
+    pub fn campus() -> Rules {
+        Rules::with_exact(
+            MOVE_LENGTH,
+            READ_RANGE,
+            RETURN_RANGE,
+            MAX_MOVES,
+            ["0.0003".into(), "0.0002".into(), "0.0003".into()],
+        )
+        .expect("the campus rules are valid")
+    }
+
+    /// Rules from numbers; the exact decimals are the numbers' shortest
+    /// round-trip forms.
+    pub fn new(
+        move_length: f64,
+        read_range: f64,
+        return_range: f64,
+        max_moves: usize,
+    ) -> Result<Rules, RulesError> {
+        let exact = [move_length, read_range, return_range].map(|v| format!("{v:?}"));
+        Rules::with_exact(move_length, read_range, return_range, max_moves, exact)
+    }
+
+    /// Rules from numbers and the decimals they were written as (a world
+    /// file's text), which the checker compares against exactly.
+    pub fn with_exact(
+        move_length: f64,
+        read_range: f64,
+        return_range: f64,
+        max_moves: usize,
+        exact: [String; 3],
+    ) -> Result<Rules, RulesError> {
+        for (name, value) in [
+            ("move_length", move_length),
+            ("read_range", read_range),
+            ("return_range", return_range),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(RulesError::NotPositive { name, value });
+            }
+        }
+        if max_moves == 0 {
+            return Err(RulesError::NoMoves);
+        }
+        let mut steps = [(0.0, 0.0); 36];
+        for (i, s) in steps.iter_mut().enumerate() {
+            let rad = (i as f64 * 10.0).to_radians();
+            *s = (move_length * rad.cos(), move_length * rad.sin());
+        }
+        // The margin scales with the range (exactly 1e-10 on the campus).
+        let read_safety = SAFETY * (read_range / READ_RANGE);
+        let return_safety = SAFETY * (return_range / RETURN_RANGE);
+        Ok(Rules {
+            move_length,
+            read_range,
+            return_range,
+            max_moves,
+            exact,
+            steps,
+            read_limit2: (read_range - read_safety) * (read_range - read_safety),
+            return_limit2: (return_range - return_safety) * (return_range - return_safety),
+        })
+    }
+
+    /// Length of every move, in degrees.
+    pub fn move_length(&self) -> f64 {
+        self.move_length
+    }
+
+    /// A sensor can be read only strictly within this distance.
+    pub fn read_range(&self) -> f64 {
+        self.read_range
+    }
+
+    /// A flight must end strictly within this distance of its start.
+    pub fn return_range(&self) -> f64 {
+        self.return_range
+    }
+
+    /// The most moves a flight (sortie) may have.
+    pub fn max_moves(&self) -> usize {
+        self.max_moves
+    }
+
+    /// The decimals of move length, read range and return range as written.
+    pub fn exact(&self) -> &[String; 3] {
+        &self.exact
+    }
+
+    /// The move length relative to the campus's (1.0 exactly on the
+    /// campus): planning constants such as cell sizes scale with it.
+    pub fn scale(&self) -> f64 {
+        self.move_length / MOVE_LENGTH
+    }
+
+    /// Where a move with `heading` from `from` ends:
+    /// `(x + L·cos θ, y + L·sin θ)` with `L` the move length.
+    pub fn apply(&self, heading: Heading, from: Point) -> Point {
+        let (dx, dy) = self.steps[heading.index()];
+        Point::new(from.x + dx, from.y + dy)
+    }
+
+    /// Is `p` strictly in reading range of `sensor`, with the safety margin?
+    pub fn in_read_range(&self, p: Point, sensor: Point) -> bool {
+        p.dist2(sensor) < self.read_limit2
+    }
+
+    /// Is `p` strictly within return range of `start`, with the safety margin?
+    pub fn in_return_range(&self, p: Point, start: Point) -> bool {
+        p.dist2(start) < self.return_limit2
+    }
+
+    /// No position of a sortie that returns is farther than this from its
+    /// depot: half of a full sortie's length plus the return range.
+    pub fn max_reach(&self) -> f64 {
+        (self.max_moves as f64 * self.move_length + self.return_range) / 2.0
+    }
+}
+
+/// Zones indexed by their bounding boxes on a uniform grid, so that a move
+/// is tested only against the zones near it.
+#[derive(Clone, Debug)]
+struct ZoneIndex {
+    x0: f64,
+    y0: f64,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+/// Worlds with more zones than this index them.
+const INDEX_ZONES: usize = 16;
+
+impl ZoneIndex {
+    fn new(zones: &[NoFlyZone], cell: f64) -> Option<ZoneIndex> {
+        if zones.len() <= INDEX_ZONES {
+            return None;
+        }
+        let bbox =
+            Rect::around(zones.iter().flat_map(|z| [z.polygon.bbox_min(), z.polygon.bbox_max()]))?;
+        let cell = cell.max(bbox.width() / 1024.0).max(bbox.height() / 1024.0);
+        let nx = ((bbox.width() / cell).ceil() as usize).clamp(1, 1024);
+        let ny = ((bbox.height() / cell).ceil() as usize).clamp(1, 1024);
+        let mut index = ZoneIndex {
+            x0: bbox.min_x,
+            y0: bbox.min_y,
+            cell,
+            nx,
+            ny,
+            start: Vec::new(),
+            items: Vec::new(),
+        };
+        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
+        for (k, z) in zones.iter().enumerate() {
+            let (lo, hi) = (z.polygon.bbox_min(), z.polygon.bbox_max());
+            for j in index.row(lo.y)..=index.row(hi.y) {
+                for i in index.col(lo.x)..=index.col(hi.x) {
+                    lists[j * nx + i].push(k as u32);
+                }
+            }
+        }
+        index.start.push(0);
+        for l in lists {
+            index.items.extend(l);
+            index.start.push(index.items.len() as u32);
+        }
+        Some(index)
+    }
+
+    fn col(&self, x: f64) -> usize {
+        let c = ((x - self.x0) / self.cell).floor();
+        if c.is_nan() || c < 0.0 {
+            0
+        } else {
+            (c as usize).min(self.nx - 1)
+        }
+    }
+
+    fn row(&self, y: f64) -> usize {
+        let r = ((y - self.y0) / self.cell).floor();
+        if r.is_nan() || r < 0.0 {
+            0
+        } else {
+            (r as usize).min(self.ny - 1)
+        }
+    }
+
+    /// Zone indices whose box may overlap the box of `a`–`b` (with repeats).
+    fn near(&self, a: Point, b: Point) -> impl Iterator<Item = usize> + '_ {
+        let (i0, i1) = (self.col(a.x.min(b.x)), self.col(a.x.max(b.x)));
+        let (j0, j1) = (self.row(a.y.min(b.y)), self.row(a.y.max(b.y)));
+        (j0..=j1).flat_map(move |j| {
+            (i0..=i1).flat_map(move |i| {
+                let c = j * self.nx + i;
+                self.items[self.start[c] as usize..self.start[c + 1] as usize]
+                    .iter()
+                    .map(|&k| k as usize)
+            })
+        })
+    }
+}
+
+/// Everything known about one day: sensors, zones, the area, the rules and
+/// (for a fleet) the depots.
 #[derive(Clone, Debug)]
 pub struct World {
     sensors: Vec<Sensor>,
     zones: Vec<NoFlyZone>,
-    area: Rect,
+    area: Area,
+    rules: Rules,
+    depots: Vec<Depot>,
+    name: Option<String>,
+    date: Option<String>,
+    index: Option<ZoneIndex>,
 }
 
 /// Why a set of sensors and zones is not a usable world.
@@ -161,18 +431,60 @@ pub enum WorldError {
     /// There are no sensors at all.
     #[error("the day has no sensors")]
     NoSensors,
+    /// Two depots have the same name.
+    #[error("depot {0} is listed twice")]
+    DuplicateDepot(String),
+    /// A depot is not a free position.
+    #[error("depot {0} is not strictly inside the area and outside every no-fly zone")]
+    DepotNotFree(String),
+}
+
+/// The parts of a world, for [`World::build`].
+#[derive(Clone, Debug)]
+pub struct WorldParts {
+    /// The sensors to read.
+    pub sensors: Vec<Sensor>,
+    /// The no-fly zones.
+    pub zones: Vec<NoFlyZone>,
+    /// Where the drone must stay.
+    pub area: Area,
+    /// The rules' numbers.
+    pub rules: Rules,
+    /// Launch sites (none for a single flight).
+    pub depots: Vec<Depot>,
+    /// The city's or study's name, for titles.
+    pub name: Option<String>,
+    /// The day the readings are from (`YYYY-MM-DD`), for titles.
+    pub date: Option<String>,
 }
 
 impl World {
-    /// Builds a world, checking that sensor names are unique and numbers are
-    /// finite. Sensors outside the confinement area or inside a zone are
-    /// allowed here: the planner reports them as unreachable.
+    /// Builds a campus world (the spec's rules, a rectangular area, no
+    /// depots), checking that sensor names are unique and numbers are
+    /// finite. Sensors outside the area or inside a zone are allowed here:
+    /// the planner reports them as unreachable.
     pub fn new(
         sensors: Vec<Sensor>,
         zones: Vec<NoFlyZone>,
         area: Rect,
     ) -> Result<World, WorldError> {
-        if sensors.is_empty() {
+        World::build(WorldParts {
+            sensors,
+            zones,
+            area: Area::rect(area),
+            rules: Rules::campus(),
+            depots: Vec::new(),
+            name: None,
+            date: None,
+        })
+    }
+
+    /// Builds any world from its parts, checking its invariants (unique
+    /// sensor and depot names, finite positions, batteries in 0..=100,
+    /// depots free). A fleet world may have no sensors; a day may not.
+    pub fn build(parts: WorldParts) -> Result<World, WorldError> {
+        let WorldParts { sensors, zones, area, rules, depots, name, date } = parts;
+        if sensors.is_empty() && depots.is_empty() {
             return Err(WorldError::NoSensors);
         }
         let mut seen = std::collections::HashSet::new();
@@ -190,7 +502,57 @@ impl World {
                 });
             }
         }
-        Ok(World { sensors, zones, area })
+        let index = ZoneIndex::new(&zones, 2.0 * rules.move_length());
+        let world = World { sensors, zones, area, rules, depots, name, date, index };
+        let mut names = std::collections::HashSet::new();
+        for d in &world.depots {
+            if !names.insert(d.name.as_str()) {
+                return Err(WorldError::DuplicateDepot(d.name.clone()));
+            }
+            if !d.position.is_finite() || !world.position_is_free(d.position) {
+                return Err(WorldError::DepotNotFree(d.name.clone()));
+            }
+        }
+        Ok(world)
+    }
+
+    /// The same world restricted to some sensors (in the given order) and,
+    /// if given, clipped to the open box `clip`: only zones whose bounding
+    /// box meets the box are kept. Any move that is legal in the restricted
+    /// world is legal here (it stays strictly inside the box, so it can only
+    /// touch zones that meet the box). Depots are dropped.
+    pub fn restricted(&self, sensors: &[usize], clip: Option<Rect>) -> World {
+        let sensors: Vec<Sensor> = sensors.iter().map(|&i| self.sensors[i].clone()).collect();
+        let (zones, area) = match clip {
+            Some(c) => (
+                self.zones
+                    .iter()
+                    .filter(|z| {
+                        let b = Rect {
+                            min_x: z.polygon.bbox_min().x,
+                            min_y: z.polygon.bbox_min().y,
+                            max_x: z.polygon.bbox_max().x,
+                            max_y: z.polygon.bbox_max().y,
+                        };
+                        b.overlaps(&c)
+                    })
+                    .cloned()
+                    .collect::<Vec<_>>(),
+                self.area.clipped(c),
+            ),
+            None => (self.zones.clone(), self.area.clone()),
+        };
+        let index = ZoneIndex::new(&zones, 2.0 * self.rules.move_length());
+        World {
+            sensors,
+            zones,
+            area,
+            rules: self.rules.clone(),
+            depots: Vec::new(),
+            name: self.name.clone(),
+            date: self.date.clone(),
+            index,
+        }
     }
 
     /// The sensors, in the order of the day's file.
@@ -203,24 +565,65 @@ impl World {
         &self.zones
     }
 
-    /// The confinement area.
-    pub fn area(&self) -> Rect {
-        self.area
+    /// The area the drone must stay strictly inside.
+    pub fn area(&self) -> &Area {
+        &self.area
     }
 
-    /// Is a move from `from` to `to` legal: end strictly inside the area,
-    /// and the closed segment touching no zone?
+    /// The rules' numbers.
+    pub fn rules(&self) -> &Rules {
+        &self.rules
+    }
+
+    /// The depots (empty for a campus day).
+    pub fn depots(&self) -> &[Depot] {
+        &self.depots
+    }
+
+    /// The city's or study's name, if the world file gave one.
+    pub fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+
+    /// The day of the readings (`YYYY-MM-DD`), if the world file gave one.
+    pub fn date(&self) -> Option<&str> {
+        self.date.as_deref()
+    }
+
+    /// Indices of the zones that the closed segment `a`–`b` may touch,
+    /// sorted and without repeats (every zone on a small world).
+    pub fn zones_near(&self, a: Point, b: Point) -> Vec<usize> {
+        match &self.index {
+            Some(index) => {
+                let mut v: Vec<usize> = index.near(a, b).collect();
+                v.sort_unstable();
+                v.dedup();
+                v
+            }
+            None => (0..self.zones.len()).collect(),
+        }
+    }
+
+    /// Does the closed segment `a`–`b` touch some no-fly zone?
+    pub fn segment_touches_zone(&self, a: Point, b: Point) -> bool {
+        match &self.index {
+            Some(index) => index.near(a, b).any(|k| self.zones[k].polygon.touches_segment(a, b)),
+            None => self.zones.iter().any(|z| z.polygon.touches_segment(a, b)),
+        }
+    }
+
+    /// Is a move from `from` to `to` legal: the segment stays strictly
+    /// inside the area and touches no zone?
     ///
-    /// The area is convex, so a segment whose end points are both inside
-    /// lies wholly inside; callers keep `from` inside by construction.
+    /// Callers keep `from` inside by construction (a rectangular area is
+    /// convex, so there only `to` needs testing).
     pub fn move_is_legal(&self, from: Point, to: Point) -> bool {
-        self.area.contains_strictly(to)
-            && !self.zones.iter().any(|z| z.polygon.touches_segment(from, to))
+        self.area.contains_move(from, to) && !self.segment_touches_zone(from, to)
     }
 
     /// Is `p` a position the drone may occupy (inside the area, in no zone)?
     pub fn position_is_free(&self, p: Point) -> bool {
-        self.area.contains_strictly(p) && !self.zones.iter().any(|z| z.polygon.contains_closed(p))
+        self.area.contains_strictly(p) && !self.segment_touches_zone(p, p)
     }
 
     /// Index of the sensor called `location`.

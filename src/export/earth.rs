@@ -205,13 +205,7 @@ pub fn render(
         .collect();
     elements.push(folder("No-fly zones", zones));
 
-    let a = world.area();
-    let outline = [
-        Point::new(a.min_x, a.min_y),
-        Point::new(a.max_x, a.min_y),
-        Point::new(a.max_x, a.max_y),
-        Point::new(a.min_x, a.max_y),
-    ];
+    let outline = world.area().outline();
     elements.push(folder(
         "Confinement area",
         vec![placemark(

@@ -188,13 +188,15 @@ impl PlanFile {
         for (i, it) in items.iter_mut().enumerate() {
             it.do_jump_id = i as u32 + 1;
         }
-        let a = world.area();
-        let area = [
-            Point::new(a.min_x, a.max_y),
-            Point::new(a.max_x, a.max_y),
-            Point::new(a.max_x, a.min_y),
-            Point::new(a.min_x, a.min_y),
-        ];
+        let area = match world.area().as_rect() {
+            Some(a) => vec![
+                Point::new(a.min_x, a.max_y),
+                Point::new(a.max_x, a.max_y),
+                Point::new(a.max_x, a.min_y),
+                Point::new(a.min_x, a.min_y),
+            ],
+            None => world.area().outline(),
+        };
         let mut polygons = vec![fence(true, &area)];
         polygons.extend(world.zones().iter().map(|z| fence(false, z.polygon.vertices())));
         PlanFile {

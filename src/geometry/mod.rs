@@ -1,5 +1,6 @@
 //! Plane geometry on (longitude, latitude) pairs: points, exact segment
-//! predicates, polygons and the confinement area.
+//! predicates, polygons (with holes, indexed when large) and areas (a
+//! rectangle, a polygon, or both).
 //!
 //! Everything here is pure arithmetic on `f64`. Orientation signs come from
 //! Shewchuk's adaptive predicates (the `robust` crate), so "touching is a
@@ -11,9 +12,11 @@
 //! Coordinates are degrees; `x` is longitude and `y` is latitude, and
 //! distance is plain Euclidean distance in degrees (see the spec).
 
+mod area;
 mod polygon;
 
-pub use polygon::{Polygon, PolygonError};
+pub use area::Area;
+pub use polygon::{ring_area2, Polygon, PolygonError};
 
 /// A position: `x` is longitude, `y` is latitude, both in degrees.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -173,6 +176,46 @@ impl Rect {
     /// Height (latitude extent) in degrees.
     pub fn height(&self) -> f64 {
         self.max_y - self.min_y
+    }
+
+    /// Does this rectangle contain `other` (closed, as sets of points)?
+    pub fn covers(&self, other: &Rect) -> bool {
+        self.min_x <= other.min_x
+            && self.min_y <= other.min_y
+            && other.max_x <= self.max_x
+            && other.max_y <= self.max_y
+    }
+
+    /// Do the closed rectangles share a point?
+    pub fn overlaps(&self, other: &Rect) -> bool {
+        self.min_x <= other.max_x
+            && other.min_x <= self.max_x
+            && self.min_y <= other.max_y
+            && other.min_y <= self.max_y
+    }
+
+    /// The rectangle grown by `d` on every side.
+    pub fn expanded(&self, d: f64) -> Rect {
+        Rect {
+            min_x: self.min_x - d,
+            min_y: self.min_y - d,
+            max_x: self.max_x + d,
+            max_y: self.max_y + d,
+        }
+    }
+
+    /// The smallest rectangle containing every point (`None` for none).
+    pub fn around(points: impl IntoIterator<Item = Point>) -> Option<Rect> {
+        let mut it = points.into_iter();
+        let first = it.next()?;
+        let mut r = Rect { min_x: first.x, min_y: first.y, max_x: first.x, max_y: first.y };
+        for p in it {
+            r.min_x = r.min_x.min(p.x);
+            r.min_y = r.min_y.min(p.y);
+            r.max_x = r.max_x.max(p.x);
+            r.max_y = r.max_y.max(p.y);
+        }
+        Some(r)
     }
 }
 

@@ -1,17 +1,34 @@
-//! Simple polygons (one ring) and the exact "does this move touch it" test.
+//! Polygons (an outer ring and optional holes) and the exact "does this move
+//! touch it" test.
+//!
+//! Rings are combined by the even-odd rule, as GeoJSON and the referees
+//! read them: a hole is not part of the polygon. Polygons with many edges
+//! (a city's outline) carry an [`EdgeIndex`] so that a segment or point
+//! test only looks at the edges near it; the decisions are the same as a
+//! scan of every edge, only faster.
 
-use super::{orient, segments_intersect, Orientation, Point};
+use super::{orient, segments_intersect, Orientation, Point, Rect};
 
-/// A polygon given by one ring of vertices, stored without the repeated
-/// closing vertex.
+/// A polygon: one outer ring and any number of holes, each stored without
+/// the repeated closing vertex.
 ///
-/// Invariant (checked by [`Polygon::new`]): at least three distinct
-/// vertices, all finite, and a non-zero area.
-#[derive(Clone, Debug, PartialEq)]
+/// Invariant (checked by [`Polygon::new`] and [`Polygon::with_holes`]):
+/// every ring has at least three distinct vertices, all finite, a
+/// non-zero area, and is simple.
+#[derive(Clone, Debug)]
 pub struct Polygon {
-    ring: Vec<Point>,
+    /// `rings[0]` is the outer ring, the rest are holes.
+    rings: Vec<Vec<Point>>,
     min: Point,
     max: Point,
+    /// Present when the polygon has many edges.
+    index: Option<Box<EdgeIndex>>,
+}
+
+impl PartialEq for Polygon {
+    fn eq(&self, other: &Polygon) -> bool {
+        self.rings == other.rings
+    }
 }
 
 /// Why a ring is not a usable polygon.
@@ -26,75 +43,165 @@ pub enum PolygonError {
     /// All vertices are collinear.
     #[error("the polygon has zero area")]
     ZeroArea,
-    /// Two non-adjacent edges meet.
+    /// Two edges meet other than at their shared vertex.
     #[error("the polygon's boundary intersects itself")]
     SelfIntersecting,
 }
 
+/// Polygons with more edges than this get an [`EdgeIndex`].
+const INDEX_EDGES: usize = 32;
+
+/// Cleans one ring (drops consecutive duplicates and the closing vertex)
+/// and checks it.
+fn ring_from(points: &[Point]) -> Result<Vec<Point>, PolygonError> {
+    if points.iter().any(|p| !p.is_finite()) {
+        return Err(PolygonError::NotFinite);
+    }
+    let mut ring: Vec<Point> = Vec::with_capacity(points.len());
+    for &p in points {
+        if ring.last() != Some(&p) {
+            ring.push(p);
+        }
+    }
+    while ring.len() > 1 && ring.first() == ring.last() {
+        ring.pop();
+    }
+    if ring.len() < 3 {
+        return Err(PolygonError::TooFewVertices);
+    }
+    let area2: f64 = (0..ring.len())
+        .map(|i| {
+            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+            a.x * b.y - b.x * a.y
+        })
+        .sum();
+    let all_collinear =
+        (2..ring.len()).all(|i| orient(ring[0], ring[1], ring[i]) == Orientation::Collinear);
+    if all_collinear || area2 == 0.0 {
+        return Err(PolygonError::ZeroArea);
+    }
+    if !ring_is_simple(&ring) {
+        return Err(PolygonError::SelfIntersecting);
+    }
+    Ok(ring)
+}
+
+/// Is the closed ring (no repeated vertex) simple: adjacent edges share
+/// only their common vertex (no fold-back) and non-adjacent edges share no
+/// point? A sweep over the edges sorted by their smallest x, so a ring of
+/// thousands of vertices is checked in well under a second.
+fn ring_is_simple(ring: &[Point]) -> bool {
+    let n = ring.len();
+    let edge = |k: usize| (ring[k], ring[(k + 1) % n]);
+    // Fold-back at a vertex: the two edges at it are collinear and overlap.
+    for k in 0..n {
+        let (a, b, c) = (ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]);
+        if orient(a, b, c) == Orientation::Collinear {
+            let within = |p: Point, q: Point, r: Point| {
+                p.x.min(q.x) <= r.x
+                    && r.x <= p.x.max(q.x)
+                    && p.y.min(q.y) <= r.y
+                    && r.y <= p.y.max(q.y)
+            };
+            if within(a, b, c) || within(b, c, a) {
+                return false;
+            }
+        }
+    }
+    let boxes: Vec<(f64, f64, f64, f64)> = (0..n)
+        .map(|k| {
+            let (a, b) = edge(k);
+            (a.x.min(b.x), a.x.max(b.x), a.y.min(b.y), a.y.max(b.y))
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| boxes[i].0.total_cmp(&boxes[j].0).then(i.cmp(&j)));
+    for (pos, &i) in order.iter().enumerate() {
+        let (_, x1, y0, y1) = boxes[i];
+        for &j in &order[pos + 1..] {
+            if boxes[j].0 > x1 {
+                break;
+            }
+            let adjacent = (i + 1) % n == j || (j + 1) % n == i;
+            if adjacent || boxes[j].2 > y1 || boxes[j].3 < y0 {
+                continue;
+            }
+            let (a, b) = edge(i);
+            let (c, d) = edge(j);
+            if segments_intersect(a, b, c, d) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
 impl Polygon {
-    /// Builds a polygon from a ring. A closing vertex equal to the first one
-    /// is dropped, as are consecutive duplicates.
+    /// Builds a polygon from one ring. A closing vertex equal to the first
+    /// one is dropped, as are consecutive duplicates.
     pub fn new(points: &[Point]) -> Result<Polygon, PolygonError> {
-        if points.iter().any(|p| !p.is_finite()) {
-            return Err(PolygonError::NotFinite);
+        Polygon::with_holes(points, &[])
+    }
+
+    /// Builds a polygon from an outer ring and holes (each cleaned as in
+    /// [`Polygon::new`]). Rings are combined by the even-odd rule; how the
+    /// holes lie relative to the outer ring is not checked.
+    pub fn with_holes(outer: &[Point], holes: &[Vec<Point>]) -> Result<Polygon, PolygonError> {
+        let mut rings = vec![ring_from(outer)?];
+        for h in holes {
+            rings.push(ring_from(h)?);
         }
-        let mut ring: Vec<Point> = Vec::with_capacity(points.len());
-        for &p in points {
-            if ring.last() != Some(&p) {
-                ring.push(p);
-            }
-        }
-        while ring.len() > 1 && ring.first() == ring.last() {
-            ring.pop();
-        }
-        if ring.len() < 3 {
-            return Err(PolygonError::TooFewVertices);
-        }
-        let area2: f64 = (0..ring.len())
-            .map(|i| {
-                let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
-                a.x * b.y - b.x * a.y
-            })
-            .sum();
-        let all_collinear =
-            (2..ring.len()).all(|i| orient(ring[0], ring[1], ring[i]) == Orientation::Collinear);
-        if all_collinear || area2 == 0.0 {
-            return Err(PolygonError::ZeroArea);
-        }
-        let n = ring.len();
-        for i in 0..n {
-            for j in (i + 1)..n {
-                let adjacent = j == i + 1 || (i == 0 && j == n - 1);
-                if adjacent {
-                    continue;
-                }
-                let (a, b) = (ring[i], ring[(i + 1) % n]);
-                let (c, d) = (ring[j], ring[(j + 1) % n]);
-                if segments_intersect(a, b, c, d) {
-                    return Err(PolygonError::SelfIntersecting);
-                }
-            }
-        }
+        let all = || rings.iter().flatten();
         let min = Point::new(
-            ring.iter().map(|p| p.x).fold(f64::INFINITY, f64::min),
-            ring.iter().map(|p| p.y).fold(f64::INFINITY, f64::min),
+            all().map(|p| p.x).fold(f64::INFINITY, f64::min),
+            all().map(|p| p.y).fold(f64::INFINITY, f64::min),
         );
         let max = Point::new(
-            ring.iter().map(|p| p.x).fold(f64::NEG_INFINITY, f64::max),
-            ring.iter().map(|p| p.y).fold(f64::NEG_INFINITY, f64::max),
+            all().map(|p| p.x).fold(f64::NEG_INFINITY, f64::max),
+            all().map(|p| p.y).fold(f64::NEG_INFINITY, f64::max),
         );
-        Ok(Polygon { ring, min, max })
+        let edges: usize = rings.iter().map(Vec::len).sum();
+        let mut poly = Polygon { rings, min, max, index: None };
+        if edges > INDEX_EDGES {
+            let index = EdgeIndex::new(&poly);
+            poly.index = Some(Box::new(index));
+        }
+        Ok(poly)
     }
 
-    /// The vertices, without the closing repeat.
+    /// The vertices of the outer ring, without the closing repeat.
     pub fn vertices(&self) -> &[Point] {
-        &self.ring
+        &self.rings[0]
     }
 
-    /// The edges as (start, end) pairs, including the closing edge.
+    /// The holes' rings (empty for most polygons).
+    pub fn holes(&self) -> &[Vec<Point>] {
+        &self.rings[1..]
+    }
+
+    /// Every ring, the outer one first.
+    pub fn rings(&self) -> &[Vec<Point>] {
+        &self.rings
+    }
+
+    /// The edges of every ring as (start, end) pairs, closing edges
+    /// included, outer ring first.
     pub fn edges(&self) -> impl Iterator<Item = (Point, Point)> + '_ {
-        let n = self.ring.len();
-        (0..n).map(move |i| (self.ring[i], self.ring[(i + 1) % n]))
+        self.rings.iter().flat_map(|ring| {
+            let n = ring.len();
+            (0..n).map(move |i| (ring[i], ring[(i + 1) % n]))
+        })
+    }
+
+    fn edge(&self, id: u32) -> (Point, Point) {
+        let mut k = id as usize;
+        for ring in &self.rings {
+            if k < ring.len() {
+                return (ring[k], ring[(k + 1) % ring.len()]);
+            }
+            k -= ring.len();
+        }
+        unreachable!("edge ids come from this polygon's index")
     }
 
     /// Lower-left corner of the bounding box.
@@ -107,34 +214,54 @@ impl Polygon {
         self.max
     }
 
-    /// Twice the signed area (positive for counter-clockwise rings).
-    pub fn signed_area2(&self) -> f64 {
-        self.edges().map(|(a, b)| a.x * b.y - b.x * a.y).sum()
+    /// The bounding box.
+    pub fn bbox(&self) -> Rect {
+        Rect { min_x: self.min.x, min_y: self.min.y, max_x: self.max.x, max_y: self.max.y }
     }
 
-    /// The vertex centroid (mean of the vertices).
+    /// Twice the signed area of the outer ring (positive when counter-clockwise).
+    pub fn signed_area2(&self) -> f64 {
+        ring_area2(&self.rings[0])
+    }
+
+    /// The vertex centroid (mean of the outer ring's vertices).
     pub fn vertex_centroid(&self) -> Point {
-        let n = self.ring.len() as f64;
+        let ring = &self.rings[0];
+        let n = ring.len() as f64;
         Point::new(
-            self.ring.iter().map(|p| p.x).sum::<f64>() / n,
-            self.ring.iter().map(|p| p.y).sum::<f64>() / n,
+            ring.iter().map(|p| p.x).sum::<f64>() / n,
+            ring.iter().map(|p| p.y).sum::<f64>() / n,
         )
     }
 
-    /// Is `p` strictly inside the polygon (even-odd rule)? The result for a
-    /// point exactly on the boundary is unspecified; test the boundary with
-    /// [`Polygon::touches_segment`] or [`Polygon::on_boundary`] first.
+    /// Is `p` strictly inside the polygon (even-odd rule over all rings)?
+    /// The result for a point exactly on the boundary is unspecified; test
+    /// the boundary with [`Polygon::touches_segment`] or
+    /// [`Polygon::on_boundary`] first.
     pub fn contains_interior(&self, p: Point) -> bool {
+        let crosses = |(a, b): (Point, Point)| {
+            if (a.y > p.y) == (b.y > p.y) {
+                return false;
+            }
+            let side = orient(a, b, p);
+            // The edge crosses the horizontal line through p; count it
+            // when the crossing lies to the right of p.
+            (side == Orientation::CounterClockwise) == (b.y > a.y) && side != Orientation::Collinear
+        };
         let mut inside = false;
-        for (a, b) in self.edges() {
-            if (a.y > p.y) != (b.y > p.y) {
-                let side = orient(a, b, p);
-                // The edge crosses the horizontal line through p; count it
-                // when the crossing lies to the right of p.
-                if (side == Orientation::CounterClockwise) == (b.y > a.y)
-                    && side != Orientation::Collinear
-                {
-                    inside = !inside;
+        match &self.index {
+            Some(index) => {
+                for &id in index.strip(p.y) {
+                    if crosses(self.edge(id)) {
+                        inside = !inside;
+                    }
+                }
+            }
+            None => {
+                for e in self.edges() {
+                    if crosses(e) {
+                        inside = !inside;
+                    }
                 }
             }
         }
@@ -143,12 +270,33 @@ impl Polygon {
 
     /// Is `p` on the polygon's boundary (exactly)?
     pub fn on_boundary(&self, p: Point) -> bool {
-        self.edges().any(|(a, b)| segments_intersect(a, b, p, p))
+        self.boundary_meets_segment(p, p)
     }
 
     /// Is `p` in the closed polygon (interior or boundary)?
     pub fn contains_closed(&self, p: Point) -> bool {
         self.on_boundary(p) || self.contains_interior(p)
+    }
+
+    /// Does the closed segment `from → to` share a point with the polygon's
+    /// boundary (any ring)? Exact.
+    pub fn boundary_meets_segment(&self, from: Point, to: Point) -> bool {
+        match &self.index {
+            Some(index) => index.near_segment(from, to).any(|id| {
+                let (a, b) = self.edge(id);
+                segments_intersect(from, to, a, b)
+            }),
+            None => self.edges().any(|(a, b)| segments_intersect(from, to, a, b)),
+        }
+    }
+
+    /// The first edge (in ring order, counting every ring) that the closed
+    /// segment meets, for messages.
+    pub fn first_edge_met(&self, from: Point, to: Point) -> Option<(usize, Point, Point)> {
+        self.edges()
+            .enumerate()
+            .find(|(_, (a, b))| segments_intersect(from, to, *a, *b))
+            .map(|(k, (a, b))| (k, a, b))
     }
 
     /// A fast conservative filter: false only if the segment certainly
@@ -197,10 +345,157 @@ impl Polygon {
         if !self.segment_may_meet_bbox(from, to) {
             return false;
         }
-        if self.edges().any(|(a, b)| segments_intersect(from, to, a, b)) {
+        if self.boundary_meets_segment(from, to) {
             return true;
         }
         // No boundary contact: the segment is wholly inside or wholly outside.
         self.contains_interior(to)
+    }
+
+    /// Is `p` strictly inside: in the interior and not on the boundary?
+    pub fn contains_strictly(&self, p: Point) -> bool {
+        !self.on_boundary(p) && self.contains_interior(p)
+    }
+
+    /// Does the closed segment `from → to` lie strictly inside the polygon
+    /// (no boundary contact, end inside)?
+    pub fn contains_segment_strictly(&self, from: Point, to: Point) -> bool {
+        !self.boundary_meets_segment(from, to) && self.contains_interior(to)
+    }
+
+    /// Is this a rectangle with axis-parallel edges (four vertices, no
+    /// holes)? Then it is returned as a [`Rect`].
+    pub fn as_axis_rect(&self) -> Option<Rect> {
+        let r = &self.rings[0];
+        if self.rings.len() != 1 || r.len() != 4 {
+            return None;
+        }
+        let axis = (0..4).all(|i| {
+            let (a, b) = (r[i], r[(i + 1) % 4]);
+            (a.x == b.x) != (a.y == b.y)
+        });
+        axis.then(|| self.bbox())
+    }
+}
+
+/// Twice the signed area of a ring (positive when counter-clockwise).
+pub fn ring_area2(ring: &[Point]) -> f64 {
+    let n = ring.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (ring[i], ring[(i + 1) % n]);
+            a.x * b.y - b.x * a.y
+        })
+        .sum()
+}
+
+/// A uniform grid over a polygon's bounding box listing the edges whose
+/// bounding boxes overlap each cell, plus horizontal strips for the
+/// even-odd ray test. Cell indices are clamped, so a query outside the box
+/// still finds every edge that can matter.
+#[derive(Clone, Debug)]
+struct EdgeIndex {
+    x0: f64,
+    y0: f64,
+    cw: f64,
+    ch: f64,
+    nx: usize,
+    ny: usize,
+    /// CSR: `cells[start[c]..start[c + 1]]` are the edges of cell `c`.
+    start: Vec<u32>,
+    cells: Vec<u32>,
+    /// CSR per row of cells: the edges whose y-extent overlaps the row.
+    strip_start: Vec<u32>,
+    strips: Vec<u32>,
+}
+
+impl EdgeIndex {
+    fn new(poly: &Polygon) -> EdgeIndex {
+        let edges: Vec<(Point, Point)> = poly.edges().collect();
+        let side = (edges.len() as f64).sqrt().ceil().clamp(1.0, 256.0) as usize;
+        let (x0, y0) = (poly.min.x, poly.min.y);
+        let (w, h) = (poly.max.x - x0, poly.max.y - y0);
+        let (nx, ny) = (side, side);
+        let cw = if w > 0.0 { w / nx as f64 } else { 1.0 };
+        let ch = if h > 0.0 { h / ny as f64 } else { 1.0 };
+        let mut index = EdgeIndex {
+            x0,
+            y0,
+            cw,
+            ch,
+            nx,
+            ny,
+            start: Vec::new(),
+            cells: Vec::new(),
+            strip_start: Vec::new(),
+            strips: Vec::new(),
+        };
+        let mut per_cell: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
+        let mut per_row: Vec<Vec<u32>> = vec![Vec::new(); ny];
+        for (id, &(a, b)) in edges.iter().enumerate() {
+            let (i0, i1) = (index.col(a.x.min(b.x)), index.col(a.x.max(b.x)));
+            let (j0, j1) = (index.row(a.y.min(b.y)), index.row(a.y.max(b.y)));
+            for j in j0..=j1 {
+                per_row[j].push(id as u32);
+                for i in i0..=i1 {
+                    per_cell[j * nx + i].push(id as u32);
+                }
+            }
+        }
+        let flatten = |lists: Vec<Vec<u32>>| {
+            let mut start = Vec::with_capacity(lists.len() + 1);
+            let mut flat = Vec::new();
+            start.push(0);
+            for l in lists {
+                flat.extend(l);
+                start.push(flat.len() as u32);
+            }
+            (start, flat)
+        };
+        (index.start, index.cells) = flatten(per_cell);
+        (index.strip_start, index.strips) = flatten(per_row);
+        index
+    }
+
+    fn col(&self, x: f64) -> usize {
+        let c = ((x - self.x0) / self.cw).floor();
+        if c.is_nan() || c < 0.0 {
+            0
+        } else {
+            (c as usize).min(self.nx - 1)
+        }
+    }
+
+    fn row(&self, y: f64) -> usize {
+        let r = ((y - self.y0) / self.ch).floor();
+        if r.is_nan() || r < 0.0 {
+            0
+        } else {
+            (r as usize).min(self.ny - 1)
+        }
+    }
+
+    /// Edge ids whose cells overlap the segment's bounding box (possibly
+    /// with repeats). The cell of a coordinate is computed by a monotone
+    /// rounding, so an edge whose box overlaps the segment's box is never
+    /// missed; a hair of padding covers rounding at cell borders.
+    fn near_segment(&self, a: Point, b: Point) -> impl Iterator<Item = u32> + '_ {
+        let pad_x = self.cw * 1e-9;
+        let pad_y = self.ch * 1e-9;
+        let (i0, i1) = (self.col(a.x.min(b.x) - pad_x), self.col(a.x.max(b.x) + pad_x));
+        let (j0, j1) = (self.row(a.y.min(b.y) - pad_y), self.row(a.y.max(b.y) + pad_y));
+        (j0..=j1).flat_map(move |j| {
+            (i0..=i1).flat_map(move |i| {
+                let c = j * self.nx + i;
+                self.cells[self.start[c] as usize..self.start[c + 1] as usize].iter().copied()
+            })
+        })
+    }
+
+    /// Edge ids whose y-extent overlaps the row of `y` (every edge that can
+    /// straddle the horizontal line through `y` is among them).
+    fn strip(&self, y: f64) -> &[u32] {
+        let j = self.row(y);
+        &self.strips[self.strip_start[j] as usize..self.strip_start[j + 1] as usize]
     }
 }

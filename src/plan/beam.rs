@@ -20,9 +20,9 @@
 use rustc_hash::FxHashSet;
 
 use super::graph::Geodesic;
-use crate::flight::{in_read_range, in_return_range, Heading};
+use crate::flight::Heading;
 use crate::geometry::Point;
-use crate::world::{World, MAX_MOVES, MOVE_LENGTH, READ_RANGE, RETURN_RANGE};
+use crate::world::{Rules, World};
 
 /// One move of a found flight: heading and the sensor read after it.
 pub type Step = (Heading, Option<usize>);
@@ -32,7 +32,8 @@ struct Node {
     pos: Point,
     /// Index into the order of the first sensor not yet read.
     next: u16,
-    /// Sensors after `next` already read on the way (bit = order index).
+    /// Sensors after `next` already read on the way: bit `b` stands for
+    /// order index `next + 1 + b` (a window of 64 past `next`).
     mask: u64,
     parent: u32,
     heading: u8,
@@ -55,14 +56,16 @@ pub struct BeamConfig {
 /// heads home rather than wandering once every sensor is read.
 const RETURN_WEIGHT: f64 = 1.05;
 
-/// Estimated moves between reading one sensor and reading the next.
-pub fn leg_estimate(d: f64) -> f64 {
-    ((d - 2.0 * READ_RANGE) / MOVE_LENGTH).max(1.0)
+/// Estimated moves between reading one sensor and reading the next, `d`
+/// apart.
+pub fn leg_estimate(rules: &Rules, d: f64) -> f64 {
+    ((d - 2.0 * rules.read_range()) / rules.move_length()).max(1.0)
 }
 
-/// Estimated moves from reading the last sensor to being back.
-pub fn ret_estimate(d: f64) -> f64 {
-    ((d - READ_RANGE - RETURN_RANGE) / MOVE_LENGTH).max(0.0)
+/// Estimated moves from reading the last sensor to being back, `d` from
+/// the start.
+pub fn ret_estimate(rules: &Rules, d: f64) -> f64 {
+    ((d - rules.read_range() - rules.return_range()) / rules.move_length()).max(0.0)
 }
 
 /// Estimates used to rank partial flights along one order.
@@ -91,6 +94,9 @@ impl<'a> Estimates<'a> {
         start_target: usize,
     ) -> Estimates<'a> {
         let m = order.len();
+        let rules = world.rules();
+        let leg_estimate = |d| leg_estimate(rules, d);
+        let ret_estimate = |d| ret_estimate(rules, d);
         let mut suffix = vec![0.0; m + 1];
         if m > 0 {
             // Weighted as in `h` once everything is read: otherwise, with a
@@ -118,11 +124,13 @@ impl<'a> Estimates<'a> {
         Estimates { world, graph, order, suffix, start_target, by_x, gain }
     }
 
-    fn saved(&self, mask: u64) -> f64 {
+    /// The estimated moves saved by the on-the-way reads in `mask` (a
+    /// window past `next`).
+    fn saved(&self, next: usize, mask: u64) -> f64 {
         let mut s = 0.0;
         let mut bits = mask;
         while bits != 0 {
-            let k = bits.trailing_zeros() as usize;
+            let k = next + 1 + bits.trailing_zeros() as usize;
             s += self.gain[k];
             bits &= bits - 1;
         }
@@ -132,13 +140,14 @@ impl<'a> Estimates<'a> {
     /// Estimated moves to finish from `pos` with `next` the first unread.
     fn h(&self, pos: Point, next: usize, mask: u64) -> f64 {
         let zones = self.world.zones();
+        let rules = self.world.rules();
         if next < self.order.len() {
             let d = self.graph.to_target(zones, pos, self.order[next]);
-            let x = (d - READ_RANGE) / MOVE_LENGTH;
-            x.max(1.0) + 0.05 * x.max(0.0) + self.suffix[next] - self.saved(mask)
+            let x = (d - rules.read_range()) / rules.move_length();
+            x.max(1.0) + 0.05 * x.max(0.0) + self.suffix[next] - self.saved(next, mask)
         } else {
             let d = self.graph.to_target(zones, pos, self.start_target);
-            ((d - RETURN_RANGE) / MOVE_LENGTH).max(0.0) * RETURN_WEIGHT
+            ((d - rules.return_range()) / rules.move_length()).max(0.0) * RETURN_WEIGHT
         }
     }
 
@@ -147,17 +156,17 @@ impl<'a> Estimates<'a> {
     /// so that [`Estimates::on_the_way`] over them equals a search of all.
     fn within_a_move(&self, pos: Point, next: usize, mask: u64, out: &mut Vec<usize>) {
         out.clear();
-        if self.order.len() > 64 {
-            return;
-        }
-        // A move is 0.0003 long; the margin covers rounding many times over.
-        let reach = (READ_RANGE + MOVE_LENGTH) * 1.001;
+        let rules = self.world.rules();
+        // A move is one move length long; the margin covers rounding many
+        // times over.
+        let reach = (rules.read_range() + rules.move_length()) * 1.001;
         let lo = self.by_x.partition_point(|&(x, _)| x < pos.x - reach);
         for &(x, k) in &self.by_x[lo..] {
             if x > pos.x + reach {
                 break;
             }
-            if k <= next || mask & (1u64 << k) != 0 {
+            // Only the window of 64 order positions past `next`.
+            if k <= next || k - next > 64 || mask & (1u64 << (k - next - 1)) != 0 {
                 continue;
             }
             let s = self.world.sensors()[self.order[k]].position;
@@ -171,9 +180,10 @@ impl<'a> Estimates<'a> {
     /// can read: the largest gain, the first on ties.
     fn on_the_way(&self, pos: Point, near: &[usize]) -> Option<usize> {
         let mut best: Option<usize> = None;
+        let rules = self.world.rules();
         for &k in near {
             let s = self.world.sensors()[self.order[k]].position;
-            if in_read_range(pos, s) && best.is_none_or(|b| self.gain[k] > self.gain[b]) {
+            if rules.in_read_range(pos, s) && best.is_none_or(|b| self.gain[k] > self.gain[b]) {
                 best = Some(k);
             }
         }
@@ -188,7 +198,8 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
     let order = est.order;
     let m = order.len();
     let sensors = est.world.sensors();
-    let max_moves = cfg.max_moves.min(MAX_MOVES);
+    let rules = est.world.rules();
+    let max_moves = cfg.max_moves.min(rules.max_moves());
     let root = Node { pos: start, next: 0, mask: 0, parent: u32::MAX, heading: 0, read: 0 };
     let mut layers: Vec<Vec<Node>> = vec![vec![root]];
     let mut cands: Vec<(f64, Node)> = Vec::with_capacity(cfg.width * 36);
@@ -204,26 +215,28 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
                 est.within_a_move(node.pos, next, node.mask, &mut near);
             }
             for h in Heading::ALL {
-                let to = h.apply(node.pos);
+                let to = rules.apply(h, node.pos);
                 if !est.graph.move_is_legal(est.world, node.pos, to) {
                     continue;
                 }
-                let reads_next = next < m && in_read_range(to, sensors[order[next]].position);
+                let reads_next = next < m && rules.in_read_range(to, sensors[order[next]].position);
                 let early = if next < m { est.on_the_way(to, &near) } else { None };
                 // Reading the next sensor, or one further along the order
                 // that is in range now; when both are possible, both are
                 // tried (the other may still be in range after the next move).
                 let mut options: [Option<(usize, u64, u16)>; 2] = [None, None];
                 if reads_next {
-                    let mut k = next + 1;
-                    while k < m && k < 64 && node.mask & (1u64 << k) != 0 {
-                        k += 1;
-                    }
-                    let mask = if k >= 64 { 0 } else { node.mask & !((1u64 << k) - 1) };
+                    // The new first unread skips the on-the-way reads right
+                    // after `next`; the window shifts with it.
+                    let skip = node.mask.trailing_ones() as usize;
+                    let k = (next + 1 + skip).min(m);
+                    let shift = k - next;
+                    let mask = if shift >= 64 { 0 } else { node.mask >> shift };
                     options[0] = Some((k, mask, order[next] as u16 + 1));
                 }
                 if let Some(k) = early {
-                    options[1] = Some((next, node.mask | (1u64 << k), order[k] as u16 + 1));
+                    let bit = 1u64 << (k - next - 1);
+                    options[1] = Some((next, node.mask | bit, order[k] as u16 + 1));
                 }
                 if options == [None, None] {
                     options[0] = Some((next, node.mask, 0));
@@ -237,7 +250,7 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
                         heading: h.index() as u8,
                         read,
                     };
-                    if next == m && in_return_range(to, start) {
+                    if next == m && rules.in_return_range(to, start) {
                         layers.push(vec![child]);
                         return Some(backtrack(&layers));
                     }
@@ -297,7 +310,7 @@ mod tests {
     use super::*;
     use crate::geometry::Point;
     use crate::plan::graph::Kind;
-    use crate::world::{Reading, Sensor, CONFINEMENT};
+    use crate::world::{Reading, Sensor, CONFINEMENT, MAX_MOVES};
 
     /// One sensor 0.0066 west of the start, nothing in the way: a long way
     /// home after the only read. The beam used to hover just short of the
@@ -314,7 +327,7 @@ mod tests {
             reading: Reading::Value(1.0),
         };
         let world = World::new(vec![sensor], vec![], CONFINEMENT).unwrap();
-        let graph = Geodesic::new(Kind::Planning, world.zones(), world.area(), &[s, start]);
+        let graph = Geodesic::new(Kind::Planning, &world, &[s, start]);
         let order = [0];
         let est = Estimates::new(&world, &graph, &order, 1);
         for width in [1, 6, 48] {

@@ -3,8 +3,8 @@
 //!
 //! # The argument
 //!
-//! Let `L = 0.0003` (move length), `r = 0.0002` (read range) and
-//! `ρ = 0.0003` (return range). Take any legal flight. It reads the sensors
+//! Let `L` be the move length, `r` the read range and `ρ` the return range
+//! (0.0003, 0.0002 and 0.0003 on the campus). Take any legal flight. It reads the sensors
 //! in some order `a₁ … aₘ` at positions `p₁ … pₘ`, strictly within `r` of
 //! the sensor read, after moves `t₁ < … < tₘ` (one read per move, and at
 //! least one move before the first read), and ends at `e`, strictly within
@@ -22,8 +22,10 @@
 //! 3. So that leg has at least `max(1, ⌈(D − 2r)/L⌉)` moves, with `D` the
 //!    distance of step 2. Likewise the first leg (from `s` itself) has at
 //!    least `max(1, ⌈(D − r)/L⌉)` moves and the way back at least
-//!    `max(0, ⌈(D − r − ρ)/L⌉)`; as `ρ = L`, the first is exactly one more
-//!    than the second, so the cost is symmetric plus a constant 1.
+//!    `max(0, ⌈(D − r − ρ)/L⌉)`; when `ρ ≥ L` (the campus: `ρ = L`) the
+//!    first is at least one more than the second for every `D`, so the cost
+//!    is symmetric (the way-back cost at both ends) plus a constant 1; when
+//!    `ρ < L` the constant is 0.
 //! 4. `G` is computed on a visibility graph of the exact zone corners in
 //!    which a segment counts as blocked only if it provably passes through a
 //!    zone's interior; this can only make `G` smaller, so every `D` is a
@@ -38,7 +40,7 @@
 
 use super::graph::{Geodesic, Kind};
 use crate::geometry::{point_segment_dist, Point};
-use crate::world::{World, MOVE_LENGTH, READ_RANGE, RETURN_RANGE};
+use crate::world::{Rules, World};
 
 /// Integer leg costs of the relaxation: `cost[i][j]` for nodes where node 0
 /// is the start and node `k + 1` is sensor `sensors[k]`. Costs at node 0
@@ -48,7 +50,9 @@ pub fn leg_costs(world: &World, start: Point, sensors: &[usize]) -> Vec<Vec<u32>
     let n = sensors.len();
     let mut targets: Vec<Point> = sensors.iter().map(|&i| world.sensors()[i].position).collect();
     targets.push(start);
-    let geo = Geodesic::new(Kind::Bound, world.zones(), world.area(), &targets);
+    let geo = Geodesic::new(Kind::Bound, world, &targets);
+    let rules = world.rules();
+    let (read_range, return_range) = (rules.read_range(), rules.return_range());
     let disk_clear = |p: Point, radius: f64| {
         world.zones().iter().all(|z| {
             !z.polygon.contains_closed(p)
@@ -59,7 +63,7 @@ pub fn leg_costs(world: &World, start: Point, sensors: &[usize]) -> Vec<Vec<u32>
     let clear: Vec<bool> = targets
         .iter()
         .enumerate()
-        .map(|(i, &p)| disk_clear(p, if i == n { RETURN_RANGE } else { READ_RANGE }))
+        .map(|(i, &p)| disk_clear(p, if i == n { return_range } else { read_range }))
         .collect();
     let dist = |a: usize, b: usize| {
         let straight = targets[a].dist(targets[b]);
@@ -79,7 +83,7 @@ pub fn leg_costs(world: &World, start: Point, sensors: &[usize]) -> Vec<Vec<u32>
         if len <= 0.0 {
             0
         } else {
-            (len / MOVE_LENGTH * (1.0 - 1e-12) - 1e-9).ceil().max(0.0) as u32
+            (len / rules.move_length() * (1.0 - 1e-12) - 1e-9).ceil().max(0.0) as u32
         }
     };
     let node_target = |i: usize| if i == 0 { n } else { i - 1 };
@@ -91,9 +95,9 @@ pub fn leg_costs(world: &World, start: Point, sensors: &[usize]) -> Vec<Vec<u32>
             }
             let d = dist(node_target(i), node_target(j));
             cost[i][j] = if i == 0 || j == 0 {
-                moves(d - READ_RANGE - RETURN_RANGE)
+                moves(d - read_range - return_range)
             } else {
-                moves(d - 2.0 * READ_RANGE).max(1)
+                moves(d - 2.0 * read_range).max(1)
             };
         }
     }
@@ -184,6 +188,12 @@ fn one_tree(cost: &[Vec<u32>], pi: &[f64], degree: &mut [i32]) -> f64 {
     total - 2.0 * pi.iter().sum::<f64>()
 }
 
+/// How many moves the first leg (from the start) has at least beyond the
+/// way-back cost of the same distance: 1 when `ρ ≥ L` (step 3).
+pub fn first_leg_extra(rules: &Rules) -> usize {
+    usize::from(rules.return_range() >= rules.move_length())
+}
+
 /// The lower bound on the moves of a flight from `start` reading (at
 /// least) the given sensors of `world` (see the module docs for the
 /// argument). With no sensors the bound is 1: a flight has a move.
@@ -191,14 +201,15 @@ pub fn lower_bound(world: &World, start: Point, sensors: &[usize]) -> usize {
     if sensors.is_empty() {
         return 1;
     }
+    let extra = first_leg_extra(world.rules());
     let cost = leg_costs(world, start, sensors);
     if cost.len() <= BRUTE_FORCE_NODES {
         // Small enough to find the cheapest tour itself.
-        return brute_force_tour(&cost) as usize + 1;
+        return (brute_force_tour(&cost) as usize + extra).max(1);
     }
     let hk = held_karp(&cost);
     // Costs are integers: the cheapest tour is at least the ceiling.
-    (hk - 1e-6).ceil().max(0.0) as usize + 1
+    ((hk - 1e-6).ceil().max(0.0) as usize + extra).max(1)
 }
 
 /// Up to this many nodes (start included) the relaxation is solved exactly.

@@ -16,9 +16,9 @@
 use std::collections::{HashSet, VecDeque};
 
 use super::beam::Step;
-use crate::flight::{in_read_range, in_return_range, Heading};
+use crate::flight::Heading;
 use crate::geometry::{point_segment_dist, Point};
-use crate::world::{World, MAX_MOVES, MOVE_LENGTH, READ_RANGE};
+use crate::world::World;
 
 /// Side of the merge cell for the BFS, in degrees.
 const CELL: f64 = 4e-5;
@@ -47,9 +47,10 @@ fn tail(
     goal: &impl Fn(Point) -> bool,
     path: &mut Vec<Heading>,
 ) -> Option<Point> {
-    let reach = radius + (left - 1) as f64 * MOVE_LENGTH;
+    let rules = world.rules();
+    let reach = radius + (left - 1) as f64 * rules.move_length();
     for h in Heading::ALL {
-        let q = h.apply(p);
+        let q = rules.apply(h, p);
         if !targets.iter().any(|t| q.dist(*t) < reach) || !world.move_is_legal(p, q) {
             continue;
         }
@@ -79,8 +80,9 @@ fn bfs(
     radius: f64,
     goal: impl Fn(Point) -> bool,
 ) -> Option<(Vec<Heading>, Point)> {
-    bfs_cell(world, from, max_depth, targets, radius, &goal, CELL)
-        .or_else(|| bfs_cell(world, from, max_depth, targets, radius, &goal, FINE))
+    let scale = world.rules().scale();
+    bfs_cell(world, from, max_depth, targets, radius, &goal, CELL * scale)
+        .or_else(|| bfs_cell(world, from, max_depth, targets, radius, &goal, FINE * scale))
 }
 
 /// [`bfs`] with one merge cell: if the merged search does not find the
@@ -114,7 +116,7 @@ fn bfs_cell(
         }
         let p = nodes[idx].0;
         for h in Heading::ALL {
-            let q = h.apply(p);
+            let q = world.rules().apply(h, p);
             if !world.move_is_legal(p, q) {
                 continue;
             }
@@ -129,7 +131,7 @@ fn bfs_cell(
             }
         }
     }
-    let near = radius + TAIL as f64 * MOVE_LENGTH;
+    let near = radius + TAIL as f64 * world.rules().move_length();
     for (i, &(p, _, _, depth)) in nodes.iter().enumerate() {
         let left = TAIL.min(max_depth.saturating_sub(depth as usize));
         if left == 0 || !targets.iter().any(|t| p.dist(*t) < near) {
@@ -154,17 +156,17 @@ pub fn reachable(world: &World, start: Point) -> Vec<bool> {
     // Sensors whose whole reading disk is outside the area or inside one
     // zone are not worth the finer flood (most unreachable sensors are).
     let area = world.area();
+    let r = world.rules().read_range();
     let hopeless = |s: Point| {
-        let dx = (area.min_x - s.x).max(s.x - area.max_x).max(0.0);
-        let dy = (area.min_y - s.y).max(s.y - area.max_y).max(0.0);
-        dx.hypot(dy) > READ_RANGE
+        area.distance_outside(s) > r
             || world.zones().iter().any(|z| {
                 z.polygon.contains_closed(s)
-                    && z.polygon.edges().all(|(a, b)| point_segment_dist(s, a, b) > READ_RANGE)
+                    && z.polygon.edges().all(|(a, b)| point_segment_dist(s, a, b) > r)
             })
     };
     let hopeless: Vec<bool> = world.sensors().iter().map(|s| hopeless(s.position)).collect();
-    for cell in [CELL, FINE] {
+    let scale = world.rules().scale();
+    for cell in [CELL * scale, FINE * scale] {
         let todo: Vec<usize> = (0..found.len()).filter(|&i| !found[i] && !hopeless[i]).collect();
         if todo.is_empty() {
             break;
@@ -180,6 +182,7 @@ pub fn reachable(world: &World, start: Point) -> Vec<bool> {
 /// reaches (with exact tails from the positions it reached for the rest).
 fn flood(world: &World, start: Point, cell: f64, todo: &[usize]) -> Vec<usize> {
     let sensors = world.sensors();
+    let rules = world.rules();
     let mut left: Vec<usize> = todo.to_vec();
     let mut found = Vec::new();
     let mut seen: HashSet<(i64, i64)> = HashSet::new();
@@ -192,12 +195,12 @@ fn flood(world: &World, start: Point, cell: f64, todo: &[usize]) -> Vec<usize> {
         }
         next += 1;
         for h in Heading::ALL {
-            let q = h.apply(p);
+            let q = rules.apply(h, p);
             if !world.move_is_legal(p, q) {
                 continue;
             }
             left.retain(|&i| {
-                let hit = in_read_range(q, sensors[i].position);
+                let hit = rules.in_read_range(q, sensors[i].position);
                 if hit {
                     found.push(i);
                 }
@@ -209,14 +212,13 @@ fn flood(world: &World, start: Point, cell: f64, todo: &[usize]) -> Vec<usize> {
         }
     }
     // A read position in a sliver between cells: try exact tails.
-    let near = READ_RANGE + TAIL as f64 * MOVE_LENGTH;
+    let near = rules.read_range() + TAIL as f64 * rules.move_length();
     for i in left {
         let s = sensors[i].position;
-        let goal = |q: Point| in_read_range(q, s);
-        let hit = nodes
-            .iter()
-            .filter(|p| p.dist(s) < near)
-            .any(|&p| tail(world, p, TAIL, &[s], READ_RANGE, &goal, &mut Vec::new()).is_some());
+        let goal = |q: Point| rules.in_read_range(q, s);
+        let hit = nodes.iter().filter(|p| p.dist(s) < near).any(|&p| {
+            tail(world, p, TAIL, &[s], rules.read_range(), &goal, &mut Vec::new()).is_some()
+        });
         if hit {
             found.push(i);
         }
@@ -225,28 +227,31 @@ fn flood(world: &World, start: Point, cell: f64, todo: &[usize]) -> Vec<usize> {
 }
 
 /// Flies to the nearest unread sensor among `wanted`, again and again, then
-/// home, never planning past [`MAX_MOVES`]. Returns the steps; sensors it
+/// home, never planning past the move limit. Returns the steps; sensors it
 /// could not fit in are simply not read.
 pub fn greedy(world: &World, start: Point, wanted: &[usize]) -> Option<Vec<Step>> {
     let sensors = world.sensors();
+    let rules = world.rules();
+    let max_moves = rules.max_moves();
     let mut todo: Vec<usize> = wanted.to_vec();
     let mut steps: Vec<Step> = Vec::new();
     let mut pos = start;
     // Moves kept in hand for the way home from anywhere (a generous
     // estimate; the final BFS decides).
-    let home_reserve = |p: Point| (p.dist(start) / MOVE_LENGTH * 1.6).ceil() as usize + 6;
+    let home_reserve = |p: Point| (p.dist(start) / rules.move_length() * 1.6).ceil() as usize + 6;
     while !todo.is_empty() {
-        let budget = MAX_MOVES.saturating_sub(steps.len());
+        let budget = max_moves.saturating_sub(steps.len());
         let targets: Vec<Point> = todo.iter().map(|&s| sensors[s].position).collect();
-        let Some((path, end)) = bfs(world, pos, budget, &targets, READ_RANGE, |q| {
-            todo.iter().any(|&s| in_read_range(q, sensors[s].position))
+        let Some((path, end)) = bfs(world, pos, budget, &targets, rules.read_range(), |q| {
+            todo.iter().any(|&s| rules.in_read_range(q, sensors[s].position))
         }) else {
             break;
         };
-        if steps.len() + path.len() + home_reserve(end) > MAX_MOVES {
+        if steps.len() + path.len() + home_reserve(end) > max_moves {
             break;
         }
-        let Some(k) = todo.iter().position(|&s| in_read_range(end, sensors[s].position)) else {
+        let Some(k) = todo.iter().position(|&s| rules.in_read_range(end, sensors[s].position))
+        else {
             break;
         };
         let sensor = todo.remove(k);
@@ -256,9 +261,9 @@ pub fn greedy(world: &World, start: Point, wanted: &[usize]) -> Option<Vec<Step>
         }
         pos = end;
     }
-    let budget = MAX_MOVES.saturating_sub(steps.len());
-    let (path, _) = bfs(world, pos, budget, &[start], crate::world::RETURN_RANGE, |q| {
-        in_return_range(q, start)
+    let budget = max_moves.saturating_sub(steps.len());
+    let (path, _) = bfs(world, pos, budget, &[start], rules.return_range(), |q| {
+        rules.in_return_range(q, start)
     })?;
     steps.extend(path.into_iter().map(|h| (h, None)));
     Some(steps)

@@ -11,10 +11,11 @@
 
 use std::cell::Cell;
 
-use crate::geometry::{point_segment_dist, segments_intersect, Point, Rect};
-use crate::world::{NoFlyZone, MOVE_LENGTH};
+use crate::geometry::{point_segment_dist, ring_area2, segments_intersect, Area, Point, Rect};
+use crate::world::{NoFlyZone, World};
 
-/// How far planning corners are pushed out from the zone's corners.
+/// How far planning corners are pushed out from the zone's corners (at the
+/// campus scale; scaled with the move length).
 const INFLATE: f64 = 2e-5;
 
 /// Which visibility rule and which corners a [`Geodesic`] uses.
@@ -43,6 +44,9 @@ pub struct Geodesic {
     tt: Vec<f64>,
     /// Speed-ups for the beam search (planning graph only).
     grid: Grid,
+    /// The area's polygon, when it has one (planning visibility must not
+    /// cross its boundary).
+    area: Option<std::sync::Arc<crate::geometry::Polygon>>,
     /// Planning graph only, when some of its distances are infinite: the
     /// bound graph of the same targets, whose distances stand in for them.
     /// The planning graph's inflated corners and no-touching rule can shut
@@ -57,9 +61,16 @@ pub struct Geodesic {
 #[derive(Clone, Debug)]
 struct Grid {
     area: Rect,
+    /// Side of the coarse and fine cells.
+    free_cell: f64,
+    vis_cell: f64,
     /// Coarse cells: bit `z` set when a move starting in the cell could
     /// touch zone `z` (all bits set when there are more than 64 zones).
     near: Vec<u64>,
+    /// Coarse cells: true when a move starting in the cell could touch the
+    /// area polygon's boundary (always true when the area has no polygon
+    /// part, which is then not consulted).
+    edge: Vec<bool>,
     free_nx: usize,
     /// Fine cells: per target, 0 unknown, 1 the cell centre sees the
     /// target, 2 it does not.
@@ -70,37 +81,48 @@ struct Grid {
 
 const FREE_CELL: f64 = 1e-4;
 /// Largest grid (cells × targets) worth allocating.
-const MAX_GRID_CELLS: f64 = 8e6;
+const MAX_GRID_CELLS: f64 = 3.2e7;
 const VIS_CELL: f64 = 2e-5;
 
 impl Grid {
-    fn new(zones: &[NoFlyZone], area: Rect, targets: usize) -> Grid {
-        // Grids are only for areas the size of the real one; a huge area
-        // (tests, other cities) just goes without the speed-ups.
+    fn new(world: &World, targets: usize) -> Grid {
+        let zones = world.zones();
+        let area = world.area().bbox();
+        let scale = world.rules().scale();
+        let move_length = world.rules().move_length();
+        let (free_cell, vis_cell) = (FREE_CELL * scale, VIS_CELL * scale);
+        // Grids are only for areas of a few hundred moves across; a huge
+        // area (tests) just goes without the speed-ups.
         let fits = |cell: f64, per: usize| {
             let cells = (area.width() / cell).ceil() * (area.height() / cell).ceil();
             cells.is_finite() && cells * (per.max(1) as f64) <= MAX_GRID_CELLS
         };
-        let (free_nx, free_ny) = if fits(FREE_CELL, 1) {
+        let (free_nx, free_ny) = if fits(free_cell, 1) {
             (
-                (area.width() / FREE_CELL).ceil().max(1.0) as usize,
-                (area.height() / FREE_CELL).ceil().max(1.0) as usize,
+                (area.width() / free_cell).ceil().max(1.0) as usize,
+                (area.height() / free_cell).ceil().max(1.0) as usize,
             )
         } else {
             (0, 0)
         };
-        let half_diag = FREE_CELL * std::f64::consts::FRAC_1_SQRT_2;
+        let half_diag = free_cell * std::f64::consts::FRAC_1_SQRT_2;
         let mut near = vec![u64::MAX; free_nx * free_ny];
+        let mut edge = vec![true; free_nx * free_ny];
+        let polygon = world.area().polygon_part();
         for j in 0..free_ny {
             for i in 0..free_nx {
                 let c = Point::new(
-                    area.min_x + (i as f64 + 0.5) * FREE_CELL,
-                    area.min_y + (j as f64 + 0.5) * FREE_CELL,
+                    area.min_x + (i as f64 + 0.5) * free_cell,
+                    area.min_y + (j as f64 + 0.5) * free_cell,
                 );
                 // Every point of the cell is within half_diag of c; a move
-                // from it stays within MOVE_LENGTH of that point. A margin
+                // from it stays within a move length of that point. A margin
                 // of 1 % covers rounding.
-                let need = (half_diag + MOVE_LENGTH) * 1.01;
+                let need = (half_diag + move_length) * 1.01;
+                if let Some(poly) = polygon {
+                    edge[j * free_nx + i] =
+                        poly.edges().any(|(a, b)| point_segment_dist(c, a, b) <= need);
+                }
                 if zones.len() > 64 {
                     continue;
                 }
@@ -115,16 +137,31 @@ impl Grid {
                 near[j * free_nx + i] = bits;
             }
         }
-        let (vis_nx, vis_ny) = if fits(VIS_CELL, targets) {
+        let (vis_nx, vis_ny) = if fits(vis_cell, targets) {
             (
-                (area.width() / VIS_CELL).ceil().max(1.0) as usize,
-                (area.height() / VIS_CELL).ceil().max(1.0) as usize,
+                (area.width() / vis_cell).ceil().max(1.0) as usize,
+                (area.height() / vis_cell).ceil().max(1.0) as usize,
             )
         } else {
             (0, 0)
         };
         let vis = (0..vis_nx * vis_ny * targets).map(|_| Cell::new(0)).collect();
-        Grid { area, near, free_nx, vis, vis_nx, vis_ny }
+        Grid { area, free_cell, vis_cell, near, edge, free_nx, vis, vis_nx, vis_ny }
+    }
+
+    /// A grid that caches nothing (for the bound graph).
+    fn empty(area: Rect) -> Grid {
+        Grid {
+            area,
+            free_cell: FREE_CELL,
+            vis_cell: VIS_CELL,
+            near: Vec::new(),
+            edge: Vec::new(),
+            free_nx: 0,
+            vis: Vec::new(),
+            vis_nx: 0,
+            vis_ny: 0,
+        }
     }
 
     fn cell(&self, p: Point, size: f64, nx: usize, ny: usize) -> Option<(usize, usize)> {
@@ -137,15 +174,33 @@ impl Grid {
     /// The zones a move from `p` might touch, as a bit mask.
     fn near(&self, p: Point) -> u64 {
         let ny = self.near.len() / self.free_nx.max(1);
-        self.cell(p, FREE_CELL, self.free_nx, ny)
+        self.cell(p, self.free_cell, self.free_nx, ny)
             .map_or(u64::MAX, |(i, j)| self.near[j * self.free_nx + i])
+    }
+
+    /// Might a move from `p` touch the area polygon's boundary?
+    fn edge_near(&self, p: Point) -> bool {
+        let ny = self.edge.len() / self.free_nx.max(1);
+        self.cell(p, self.free_cell, self.free_nx, ny)
+            .is_none_or(|(i, j)| self.edge[j * self.free_nx + i])
     }
 }
 
-/// Is the segment usable under `kind`'s rule?
-pub fn clear(kind: Kind, zones: &[NoFlyZone], a: Point, b: Point) -> bool {
+/// Is the segment usable under `kind`'s rule? The planning rule also keeps
+/// clear of the area polygon's boundary, if `area` has one (a rectangular
+/// area is convex: its corners and targets inside it see each other).
+pub fn clear(
+    kind: Kind,
+    zones: &[NoFlyZone],
+    area: Option<&crate::geometry::Polygon>,
+    a: Point,
+    b: Point,
+) -> bool {
     match kind {
-        Kind::Planning => !zones.iter().any(|z| z.polygon.touches_segment(a, b)),
+        Kind::Planning => {
+            !zones.iter().any(|z| z.polygon.touches_segment(a, b))
+                && area.is_none_or(|p| !p.boundary_meets_segment(a, b))
+        }
         Kind::Bound => !zones.iter().any(|z| enters_deeply(&z.polygon, a, b)),
     }
 }
@@ -205,51 +260,77 @@ fn enters_deeply(poly: &crate::geometry::Polygon, a: Point, b: Point) -> bool {
     }) || (len2 == 0.0 && deep(a))
 }
 
-fn planning_corners(zones: &[NoFlyZone]) -> Vec<Point> {
+/// The corners where a shortest path may bend, pushed `inflate` into free
+/// space: the convex corners of every zone's outer ring (pushed out), the
+/// reflex corners of its holes (pushed into the hole), and the reflex
+/// corners of the area polygon (pushed inwards).
+fn planning_corners(zones: &[NoFlyZone], area: &Area, inflate: f64) -> Vec<Point> {
     let mut out = Vec::new();
     for z in zones {
-        let v = z.polygon.vertices();
-        let n = v.len();
-        let ccw = z.polygon.signed_area2() > 0.0;
-        for i in 0..n {
-            let (prev, cur, next) = (v[(i + n - 1) % n], v[i], v[(i + 1) % n]);
-            let cross = (cur.x - prev.x) * (next.y - cur.y) - (cur.y - prev.y) * (next.x - cur.x);
-            // Only convex corners can be bends of a shortest path.
-            let convex = if ccw { cross > 0.0 } else { cross < 0.0 };
-            if !convex {
-                continue;
-            }
-            let norm = |dx: f64, dy: f64| {
-                let l = dx.hypot(dy);
-                (dx / l, dy / l)
-            };
-            let (ax, ay) = norm(cur.x - prev.x, cur.y - prev.y);
-            let (bx, by) = norm(next.x - cur.x, next.y - cur.y);
-            // Outward normals of the two edges (right-hand side for a CCW ring).
-            let s = if ccw { 1.0 } else { -1.0 };
-            let (n1x, n1y) = (s * ay, -s * ax);
-            let (n2x, n2y) = (s * by, -s * bx);
-            let (mx, my) = norm(n1x + n2x, n1y + n2y);
-            // Push along the bisector far enough that both edges are INFLATE away.
-            let cos_half = (mx * n1x + my * n1y).max(0.2);
-            let d = INFLATE / cos_half;
-            out.push(Point::new(cur.x + mx * d, cur.y + my * d));
+        for (k, ring) in z.polygon.rings().iter().enumerate() {
+            bend_corners(ring, k > 0, inflate, &mut out);
         }
     }
+    if let Some(poly) = area.polygon_part() {
+        bend_corners(poly.vertices(), true, inflate, &mut out);
+    }
     out
+}
+
+/// The corners of `ring` that are convex as seen from its free side (the
+/// outside, or the inside when `free_inside`), pushed `inflate` into it.
+fn bend_corners(v: &[Point], free_inside: bool, inflate: f64, out: &mut Vec<Point>) {
+    let n = v.len();
+    // Free space inside a ring is free space outside the reversed ring.
+    let ccw = (ring_area2(v) > 0.0) != free_inside;
+    for i in 0..n {
+        let (prev, cur, next) = (v[(i + n - 1) % n], v[i], v[(i + 1) % n]);
+        let cross = (cur.x - prev.x) * (next.y - cur.y) - (cur.y - prev.y) * (next.x - cur.x);
+        // Only convex corners can be bends of a shortest path.
+        let convex = if ccw { cross > 0.0 } else { cross < 0.0 };
+        if !convex {
+            continue;
+        }
+        let norm = |dx: f64, dy: f64| {
+            let l = dx.hypot(dy);
+            (dx / l, dy / l)
+        };
+        let (ax, ay) = norm(cur.x - prev.x, cur.y - prev.y);
+        let (bx, by) = norm(next.x - cur.x, next.y - cur.y);
+        // Outward normals of the two edges (right-hand side for a CCW ring).
+        let s = if ccw { 1.0 } else { -1.0 };
+        let (n1x, n1y) = (s * ay, -s * ax);
+        let (n2x, n2y) = (s * by, -s * bx);
+        let (mx, my) = norm(n1x + n2x, n1y + n2y);
+        // Push along the bisector far enough that both edges are `inflate` away.
+        let cos_half = (mx * n1x + my * n1y).max(0.2);
+        let d = inflate / cos_half;
+        out.push(Point::new(cur.x + mx * d, cur.y + my * d));
+    }
 }
 
 /// For the planning graph: where to measure to a target that lies inside
 /// or on a zone (a sensor read from outside its building), which no
 /// segment may reach: just outside the nearest edge, `INFLATE` off it.
 /// `None` when the target is free, or when that point is not free either.
-fn anchor_outside(zones: &[NoFlyZone], t: Point) -> Option<Point> {
+fn anchor_outside(zones: &[NoFlyZone], t: Point, inflate: f64) -> Option<Point> {
     let zone = zones.iter().find(|z| z.polygon.contains_closed(t))?;
     let poly = &zone.polygon;
-    let ccw = poly.signed_area2() > 0.0;
-    let (a, b) = poly.edges().min_by(|e, f| {
-        point_segment_dist(t, e.0, e.1).total_cmp(&point_segment_dist(t, f.0, f.1))
-    })?;
+    // The nearest edge, and whether its ring is the outer one (for the
+    // direction of "out of the zone").
+    let mut best: Option<(f64, Point, Point, bool)> = None;
+    for (k, ring) in poly.rings().iter().enumerate() {
+        let ccw = (ring_area2(ring) > 0.0) != (k > 0);
+        let n = ring.len();
+        for i in 0..n {
+            let (a, b) = (ring[i], ring[(i + 1) % n]);
+            let d = point_segment_dist(t, a, b);
+            if best.is_none_or(|(bd, ..)| d < bd) {
+                best = Some((d, a, b, ccw));
+            }
+        }
+    }
+    let (_, a, b, ccw) = best?;
     let (dx, dy) = (b.x - a.x, b.y - a.y);
     let len2 = dx * dx + dy * dy;
     if len2 == 0.0 {
@@ -260,7 +341,7 @@ fn anchor_outside(zones: &[NoFlyZone], t: Point) -> Option<Point> {
     // The outward normal: right of the edge for a counter-clockwise ring.
     let s = if ccw { 1.0 } else { -1.0 };
     let (nx, ny) = (s * dy / len, -s * dx / len);
-    let q = Point::new(a.x + u * dx + nx * INFLATE, a.y + u * dy + ny * INFLATE);
+    let q = Point::new(a.x + u * dx + nx * inflate, a.y + u * dy + ny * inflate);
     let free = !zones.iter().any(|z| z.polygon.contains_closed(q));
     free.then_some(q)
 }
@@ -272,25 +353,35 @@ impl Geodesic {
     /// its anchor just outside the nearest edge (see `anchor_outside`),
     /// plus the anchor's distance to it; otherwise such a target would be
     /// at an infinite distance and give the beam no direction.
-    pub fn new(kind: Kind, zones: &[NoFlyZone], area: Rect, targets: &[Point]) -> Geodesic {
+    pub fn new(kind: Kind, world: &World, targets: &[Point]) -> Geodesic {
+        let zones = world.zones();
+        let area = world.area();
+        let area_poly = match kind {
+            Kind::Planning => area.polygon_part(),
+            Kind::Bound => None,
+        };
+        let clear = |a: Point, b: Point| clear(kind, zones, area_poly, a, b);
+        let inflate = INFLATE * world.rules().scale();
         let raw_targets = targets;
         let (anchors, extra): (Vec<Point>, Vec<f64>) = targets
             .iter()
             .map(|&t| match kind {
-                Kind::Planning => anchor_outside(zones, t).map_or((t, 0.0), |a| (a, a.dist(t))),
+                Kind::Planning => {
+                    anchor_outside(zones, t, inflate).map_or((t, 0.0), |a| (a, a.dist(t)))
+                }
                 Kind::Bound => (t, 0.0),
             })
             .unzip();
         let targets = &anchors[..];
         let verts: Vec<Point> = match kind {
-            Kind::Planning => planning_corners(zones)
+            Kind::Planning => planning_corners(zones, area, inflate)
                 .into_iter()
                 .filter(|&p| {
                     area.contains_strictly(p) && !zones.iter().any(|z| z.polygon.contains_closed(p))
                 })
                 .collect(),
             Kind::Bound => {
-                zones.iter().flat_map(|z| z.polygon.vertices().iter().copied()).collect()
+                zones.iter().flat_map(|z| z.polygon.rings().iter().flatten().copied()).collect()
             }
         };
         let nv = verts.len();
@@ -298,7 +389,7 @@ impl Geodesic {
         for i in 0..nv {
             vv[i * nv + i] = 0.0;
             for j in (i + 1)..nv {
-                if clear(kind, zones, verts[i], verts[j]) {
+                if clear(verts[i], verts[j]) {
                     let d = verts[i].dist(verts[j]);
                     vv[i * nv + j] = d;
                     vv[j * nv + i] = d;
@@ -321,10 +412,8 @@ impl Geodesic {
         }
         let nt = targets.len();
         // Which corners each target sees directly.
-        let sees: Vec<Vec<bool>> = targets
-            .iter()
-            .map(|&t| verts.iter().map(|&v| clear(kind, zones, t, v)).collect())
-            .collect();
+        let sees: Vec<Vec<bool>> =
+            targets.iter().map(|&t| verts.iter().map(|&v| clear(t, v)).collect()).collect();
         let mut tv = vec![f64::INFINITY; nt * nv];
         for t in 0..nt {
             for u in 0..nv {
@@ -344,7 +433,7 @@ impl Geodesic {
         for a in 0..nt {
             tt[a * nt + a] = 0.0;
             for b in (a + 1)..nt {
-                let d = if clear(kind, zones, targets[a], targets[b]) {
+                let d = if clear(targets[a], targets[b]) {
                     extra[a] + extra[b] + targets[a].dist(targets[b])
                 } else {
                     (0..nv)
@@ -357,10 +446,8 @@ impl Geodesic {
             }
         }
         let grid = match kind {
-            Kind::Planning => Grid::new(zones, area, nt),
-            Kind::Bound => {
-                Grid { area, near: Vec::new(), free_nx: 0, vis: Vec::new(), vis_nx: 0, vis_ny: 0 }
-            }
+            Kind::Planning => Grid::new(world, nt),
+            Kind::Bound => Grid::empty(area.bbox()),
         };
         let via = (0..nt)
             .map(|t| {
@@ -373,7 +460,7 @@ impl Geodesic {
             })
             .collect();
         let relaxed = (kind == Kind::Planning && tt.iter().any(|d| d.is_infinite())).then(|| {
-            let relaxed = Geodesic::new(Kind::Bound, zones, area, raw_targets);
+            let relaxed = Geodesic::new(Kind::Bound, world, raw_targets);
             for (d, r) in tt.iter_mut().zip(&relaxed.tt) {
                 if d.is_infinite() {
                     *d = *r;
@@ -381,15 +468,25 @@ impl Geodesic {
             }
             Box::new(relaxed)
         });
-        Geodesic { kind, targets: anchors, extra, via, tt, grid, relaxed }
+        let area = match kind {
+            Kind::Planning => world.area().shared_polygon(),
+            Kind::Bound => None,
+        };
+        Geodesic { kind, targets: anchors, extra, via, tt, grid, area, relaxed }
     }
 
     /// [`crate::world::World::move_is_legal`] with a shortcut: only the
     /// zones a move from `from`'s grid cell could reach are tested. Same
     /// answer, faster (the grid must have been built for `world`'s zones).
-    pub fn move_is_legal(&self, world: &crate::world::World, from: Point, to: Point) -> bool {
-        if !world.area().contains_strictly(to) {
+    pub fn move_is_legal(&self, world: &World, from: Point, to: Point) -> bool {
+        let area = world.area();
+        if area.rect_part().is_some_and(|r| !r.contains_strictly(to)) {
             return false;
+        }
+        if let Some(poly) = area.polygon_part() {
+            if self.grid.edge_near(from) && !poly.contains_segment_strictly(from, to) {
+                return false;
+            }
         }
         let near = self.grid.near(from);
         if near == u64::MAX {
@@ -411,8 +508,8 @@ impl Geodesic {
     /// (decided at the cell's centre), so only an estimate near walls.
     fn sees(&self, zones: &[NoFlyZone], p: Point, t: usize) -> bool {
         let g = &self.grid;
-        let Some((i, j)) = g.cell(p, VIS_CELL, g.vis_nx, g.vis_ny) else {
-            return clear(self.kind, zones, p, self.targets[t]);
+        let Some((i, j)) = g.cell(p, g.vis_cell, g.vis_nx, g.vis_ny) else {
+            return clear(self.kind, zones, self.area.as_deref(), p, self.targets[t]);
         };
         let slot = &g.vis[(t * g.vis_ny + j) * g.vis_nx + i];
         match slot.get() {
@@ -420,10 +517,10 @@ impl Geodesic {
             2 => false,
             _ => {
                 let c = Point::new(
-                    g.area.min_x + (i as f64 + 0.5) * VIS_CELL,
-                    g.area.min_y + (j as f64 + 0.5) * VIS_CELL,
+                    g.area.min_x + (i as f64 + 0.5) * g.vis_cell,
+                    g.area.min_y + (j as f64 + 0.5) * g.vis_cell,
                 );
-                let seen = clear(self.kind, zones, c, self.targets[t]);
+                let seen = clear(self.kind, zones, self.area.as_deref(), c, self.targets[t]);
                 slot.set(if seen { 1 } else { 2 });
                 seen
             }
@@ -444,7 +541,7 @@ impl Geodesic {
         let target = self.targets[t];
         let visible = match self.kind {
             Kind::Planning => self.sees(zones, p, t),
-            Kind::Bound => clear(self.kind, zones, p, target),
+            Kind::Bound => clear(self.kind, zones, None, p, target),
         };
         if visible {
             return p.dist(target) + self.extra[t];
@@ -472,6 +569,18 @@ mod tests {
 
     const BIG: Rect = Rect { min_x: -10.0, min_y: -10.0, max_x: 10.0, max_y: 10.0 };
 
+    /// A campus-rules world over `BIG` with these zones (and one sensor
+    /// far away, as a world needs one).
+    fn world(zones: &[NoFlyZone]) -> World {
+        let s = crate::world::Sensor {
+            location: "far.away.sensor".into(),
+            position: Point::new(9.0, 9.0),
+            battery: 50.0,
+            reading: crate::world::Reading::Value(1.0),
+        };
+        World::new(vec![s], zones.to_vec(), BIG).unwrap()
+    }
+
     fn wall() -> Vec<NoFlyZone> {
         // A thin wall from y = -1 to y = 1 at x = 0.
         let poly = Polygon::new(&[
@@ -488,10 +597,10 @@ mod tests {
     fn bound_distance_goes_round_the_wall_and_never_exceeds_planning() {
         let zones = wall();
         let t = [Point::new(-1.0, 0.0), Point::new(1.0, 0.0)];
-        let b = Geodesic::new(Kind::Bound, &zones, BIG, &t);
+        let b = Geodesic::new(Kind::Bound, &world(&zones), &t);
         let expected = 2.0 * (1.0f64 + 1.0).sqrt() - 0.0; // via (±0.01, ±1) approximately
         assert!((b.between(0, 1) - expected).abs() < 0.03, "{}", b.between(0, 1));
-        let p = Geodesic::new(Kind::Planning, &zones, BIG, &t);
+        let p = Geodesic::new(Kind::Planning, &world(&zones), &t);
         assert!(p.between(0, 1) >= b.between(0, 1));
         assert!(p.between(0, 1) < b.between(0, 1) + 1e-3);
     }
@@ -500,7 +609,7 @@ mod tests {
     fn visible_targets_use_the_straight_line() {
         let zones = wall();
         let t = [Point::new(-1.0, 2.0), Point::new(1.0, 2.0)];
-        let g = Geodesic::new(Kind::Bound, &zones, BIG, &t);
+        let g = Geodesic::new(Kind::Bound, &world(&zones), &t);
         assert_eq!(g.between(0, 1), 2.0);
     }
 
@@ -519,7 +628,7 @@ mod tests {
     fn the_bound_rule_blocks_deep_passages_and_frees_grazing_ones() {
         let z = [square(0.0, 0.0, 1.0, 1.0)];
         let bound = |a: (f64, f64), b: (f64, f64)| {
-            clear(Kind::Bound, &z, Point::new(a.0, a.1), Point::new(b.0, b.1))
+            clear(Kind::Bound, &z, None, Point::new(a.0, a.1), Point::new(b.0, b.1))
         };
         // Corner to corner through the middle, and straight across.
         assert!(!bound((0.0, 0.0), (1.0, 1.0)));
@@ -532,7 +641,7 @@ mod tests {
         assert!(bound((-1.0, 1.0), (1.0, -1.0)));
         assert!(bound((2.0, 2.0), (3.0, 0.0)));
         // The planning rule forbids touching.
-        assert!(!clear(Kind::Planning, &z, Point::new(-1.0, 0.0), Point::new(2.0, 0.0)));
+        assert!(!clear(Kind::Planning, &z, None, Point::new(-1.0, 0.0), Point::new(2.0, 0.0)));
     }
 
     #[test]
@@ -544,8 +653,8 @@ mod tests {
         for (dx, dy) in [(e, e), (-e, e), (e, -e), (-e, -e)] {
             let zones = [square(0.0, -10.0, 0.1, 1.0), square(dx, 0.9, 1.0, 1.0 + dy)];
             let t = [Point::new(0.5, 0.5), Point::new(-0.5, 0.5)];
-            let b = Geodesic::new(Kind::Bound, &zones, BIG, &t);
-            let p = Geodesic::new(Kind::Planning, &zones, BIG, &t);
+            let b = Geodesic::new(Kind::Bound, &world(&zones), &t);
+            let p = Geodesic::new(Kind::Planning, &world(&zones), &t);
             let d = b.between(0, 1);
             assert!(d.is_finite() && d <= p.between(0, 1), "{dx} {dy}: {d}");
             // (0.5,0.5) → (1,0.9) → (1,1) → (0,1) → (-0.5,0.5).
@@ -560,7 +669,7 @@ mod tests {
         // target below the square.
         let zones = [square(0.0, 0.0, 0.001, 0.001)];
         let t = [Point::new(0.0005, 0.00095), Point::new(0.0005, -0.0005)];
-        let g = Geodesic::new(Kind::Planning, &zones, BIG, &t);
+        let g = Geodesic::new(Kind::Planning, &world(&zones), &t);
         let d = g.between(0, 1);
         // Round a corner: at least the way to the top edge and back down.
         assert!(d.is_finite() && d > 0.0005 + 0.001 + 0.00005, "{d}");
@@ -570,7 +679,7 @@ mod tests {
         assert!((above - 0.00055).abs() < 1e-4, "{above}");
         // The bound graph never uses anchors: no way in (`bound` then uses
         // the straight distance, as the read disk is not clear).
-        let b = Geodesic::new(Kind::Bound, &zones, BIG, &t);
+        let b = Geodesic::new(Kind::Bound, &world(&zones), &t);
         assert!(b.between(0, 1).is_infinite());
     }
 
@@ -582,8 +691,8 @@ mod tests {
         let g = 5e-6;
         let zones = [square(-10.0, -0.01, -g, 0.01), square(g, -0.01, 10.0, 0.01)];
         let t = [Point::new(-1.0, -1.0), Point::new(2.0, 1.0)];
-        let p = Geodesic::new(Kind::Planning, &zones, BIG, &t);
-        let b = Geodesic::new(Kind::Bound, &zones, BIG, &t);
+        let p = Geodesic::new(Kind::Planning, &world(&zones), &t);
+        let b = Geodesic::new(Kind::Bound, &world(&zones), &t);
         let d = p.between(0, 1);
         assert!(d.is_finite(), "{d}");
         assert_eq!(d, b.between(0, 1));

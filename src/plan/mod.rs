@@ -30,7 +30,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::flight::{Flight, FlightBuilder, IllegalMove};
 use crate::geometry::Point;
-use crate::world::{World, MAX_MOVES};
+use crate::world::World;
 use beam::{BeamConfig, Estimates, Step};
 use graph::{Geodesic, Kind};
 
@@ -216,20 +216,16 @@ impl Ctx<'_> {
     /// The relaxed (continuous) length of a flight along `order`, in moves.
     fn relaxed(&self, order: &[usize]) -> f64 {
         let centres: Vec<Point> = order.iter().map(|&i| self.world.sensors()[i].position).collect();
-        let r = crate::world::READ_RANGE * 0.9;
-        diskpath::length(
-            self.start,
-            &centres,
-            r,
-            crate::world::RETURN_RANGE,
-            crate::world::MOVE_LENGTH,
-            4,
-        ) / crate::world::MOVE_LENGTH
+        let rules = self.world.rules();
+        let r = rules.read_range() * 0.9;
+        diskpath::length(self.start, &centres, r, rules.return_range(), rules.move_length(), 4)
+            / rules.move_length()
     }
 
     fn fly(&self, order: &[usize], width: usize) -> Option<Vec<Step>> {
         let est = Estimates::new(self.world, self.graph, order, self.start_target);
-        let cfg = BeamConfig { width, cell: 2.0e-5, max_moves: MAX_MOVES };
+        let rules = self.world.rules();
+        let cfg = BeamConfig { width, cell: 2.0e-5 * rules.scale(), max_moves: rules.max_moves() };
         beam::search(&est, self.start, &cfg)
     }
 }
@@ -375,10 +371,15 @@ fn search_orders(
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     // With `noise` > 0 the pool is built on randomly perturbed costs, so
     // different seeds explore different orders (used by restarts).
+    let rules = ctx.world.rules();
     let node_costs = tour::Costs::new(sensors.len() + 1, |i, j| {
         use rand::Rng;
         let d = ctx.graph.between(target(i), target(j));
-        let c = if i == 0 || j == 0 { beam::ret_estimate(d) } else { beam::leg_estimate(d) };
+        let c = if i == 0 || j == 0 {
+            beam::ret_estimate(rules, d)
+        } else {
+            beam::leg_estimate(rules, d)
+        };
         if noise > 0.0 {
             c * (1.0 + noise * rng.gen_range(-1.0..1.0))
         } else {
@@ -392,9 +393,9 @@ fn search_orders(
         let (ti, tj) = (if i == 0 { n } else { i - 1 }, if j == 0 { n } else { j - 1 });
         let d = ctx.graph.between(ti, tj);
         if i == 0 || j == 0 {
-            beam::ret_estimate(d)
+            beam::ret_estimate(rules, d)
         } else {
-            beam::leg_estimate(d)
+            beam::leg_estimate(rules, d)
         }
     });
     let mut flown: Vec<(usize, Vec<usize>)> = Vec::new();
@@ -482,16 +483,17 @@ pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanE
     let n = world.sensors().len();
     let mut targets: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
     targets.push(start);
-    let graph = Geodesic::new(Kind::Planning, world.zones(), world.area(), &targets);
+    let graph = Geodesic::new(Kind::Planning, world, &targets);
     let ctx = Ctx { world, graph: &graph, start, start_target: n };
     let all: Vec<usize> = (0..n).collect();
     let mut warnings = Vec::new();
     let mut wanted = all.clone();
-    // A move reads at most one sensor, so more than MAX_MOVES sensors can
-    // never all be read: the order search could only fail, slowly (minutes
-    // for 1000 sensors). Such days go straight to the fallback, which reads
-    // as many as fit and warns about the rest.
-    let searchable = |sensors: &[usize]| sensors.len() <= MAX_MOVES;
+    // A move reads at most one sensor, so more sensors than the move limit
+    // can never all be read: the order search could only fail, slowly
+    // (minutes for 1000 sensors). Such days go straight to the fallback,
+    // which reads as many as fit and warns about the rest.
+    let max_moves = world.rules().max_moves();
+    let searchable = |sensors: &[usize]| sensors.len() <= max_moves;
     let first = if searchable(&all) { portfolio(&ctx, &all, cfg.effort, cfg.seed) } else { None };
     let steps = match first {
         Some(steps) => steps,
@@ -501,7 +503,10 @@ pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanE
             for i in (0..n).filter(|&i| !reach[i]) {
                 warnings.push(Warning::Unreachable {
                     sensor: i,
-                    reason: "no position within 0.0002 of it can be reached by legal moves".into(),
+                    reason: format!(
+                        "no position within {} of it can be reached by legal moves",
+                        world.rules().read_range()
+                    ),
                 });
             }
             let retry = if wanted.len() < n && searchable(&wanted) {
@@ -527,7 +532,7 @@ pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanE
         if !flight.was_read(i) {
             warnings.push(Warning::Unreachable {
                 sensor: i,
-                reason: format!("it does not fit in a flight of at most {MAX_MOVES} moves"),
+                reason: format!("it does not fit in a flight of at most {max_moves} moves"),
             });
         }
     }

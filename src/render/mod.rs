@@ -244,7 +244,7 @@ impl MapData {
             .map_err(|_| bad("readings", "the readings file is not UTF-8"))?;
         let name = crate::report::readings_name(outcome.job.date);
         let mut map = MapData::from_readings(text, &name, outcome.world.zones().to_vec())?;
-        map.area = outcome.world.area();
+        map.area = outcome.world.area().bbox();
         map.date = Some(outcome.job.date);
         map.lower_bound = outcome.plan.lower_bound;
         map.add_day(&outcome.world);

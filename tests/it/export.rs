@@ -153,7 +153,7 @@ fn check_plan(text: &[u8], route: &Route, world: &World, selection: WaypointSele
         p["polygon"].as_array().unwrap().iter().map(|c| [f(&c[0]), f(&c[1])]).collect()
     };
     let as_points = |r: &[[f64; 2]]| r.iter().map(|c| Point::new(c[1], c[0])).collect::<Vec<_>>();
-    let a = world.area();
+    let a = world.area().bbox();
     let area = [
         Point::new(a.min_x, a.min_y),
         Point::new(a.max_x, a.min_y),

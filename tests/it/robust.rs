@@ -915,7 +915,7 @@ fn regression_bound_overflow_when_the_bound_graph_is_disconnected() {
     };
     let b = spec.build().unwrap();
     let targets = [b.world.sensors()[0].position, b.start];
-    let geo = Geodesic::new(Kind::Bound, b.world.zones(), b.world.area(), &targets);
+    let geo = Geodesic::new(Kind::Bound, &b.world, &targets);
     let (round, straight) = (geo.between(0, 1), targets[0].dist(targets[1]));
     assert!(round.is_finite() && round > straight, "round {round}, straight {straight}");
     for effort in [Effort::Fast, Effort::Default] {
