@@ -54,6 +54,8 @@ enum Command {
     Render(RenderArgs),
     /// Write an offline, interactive HTML viewer for a readings GeoJSON file.
     View(ViewArgs),
+    /// Write a world file (FLEET.md): a campus day with one depot at the start.
+    World(WorldArgs),
 }
 
 /// The team's positional command line.
@@ -232,6 +234,21 @@ struct ViewArgs {
     /// The flightpath file, for the move of every read (default: flightpath-DD-MM-YYYY.txt beside the readings).
     #[arg(long, value_name = "FILE")]
     flightpath: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct WorldArgs {
+    /// The campus day, YYYY-MM-DD.
+    #[arg(long, value_parser = parse_date)]
+    date: NaiveDate,
+    /// The start position LAT,LON: the world's one depot, called "start".
+    #[arg(long, value_parser = parse_start, allow_hyphen_values = true)]
+    start: Point,
+    #[command(flatten)]
+    source: SourceArgs,
+    /// The world file to write.
+    #[arg(short, long, value_name = "FILE")]
+    output: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -446,7 +463,28 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         Command::Export(a) => export(a),
         Command::Render(a) => render(a),
         Command::View(a) => view(a),
+        Command::World(a) => world(a),
     }
+}
+
+fn world(a: WorldArgs) -> Result<ExitCode, Error> {
+    let src = source(&a.source)?;
+    let day = crate::source::load_day(src.as_ref(), a.date)?;
+    for note in &day.notes {
+        eprintln!("aqmaps: note: {note}");
+    }
+    job::check_start(&day.world, a.start)?;
+    let world = crate::source::campus_world(&day.world, a.start, &a.date.to_string())
+        .map_err(|reason| Error::Usage(format!("the campus day is not a valid world: {reason}")))?;
+    let text = crate::source::world_to_geojson(&world);
+    write_output(&a.output, text.as_bytes())?;
+    eprintln!(
+        "wrote {} ({} sensors, {} no-fly zones, 1 depot)",
+        a.output.display(),
+        world.sensors().len(),
+        world.zones().len()
+    );
+    Ok(ExitCode::Success)
 }
 
 /// Flies one job and writes its reports into `out`.

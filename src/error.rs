@@ -25,6 +25,15 @@ pub enum Error {
         /// What was wrong with it.
         reason: String,
     },
+    /// A world file is missing, unreadable or not a valid world (exit 2,
+    /// like any bad input named on the command line).
+    #[error("bad world {path}: {reason}")]
+    BadWorld {
+        /// The world file.
+        path: String,
+        /// What was wrong, naming the feature.
+        reason: String,
+    },
     /// The command line or a requested job is not valid (bad date, start
     /// outside the area, ...).
     #[error("{0}")]
@@ -47,7 +56,7 @@ impl Error {
     /// The exit code for this error.
     pub fn exit_code(&self) -> ExitCode {
         match self {
-            Error::Usage(_) => ExitCode::Usage,
+            Error::Usage(_) | Error::BadWorld { .. } => ExitCode::Usage,
             Error::Fetch { .. } | Error::BadData { .. } => ExitCode::Data,
             Error::Write { .. } => ExitCode::Write,
             Error::IllegalFlight(_) => ExitCode::Internal,

@@ -69,6 +69,9 @@ fn ring_from(points: &[Point]) -> Result<Vec<Point>, PolygonError> {
     if ring.len() < 3 {
         return Err(PolygonError::TooFewVertices);
     }
+    // A simple ring has a non-zero area, so simplicity is the first test
+    // (a bow tie is self-intersecting, not merely of zero area).
+    let folded = !ring_is_simple(&ring);
     let area2: f64 = (0..ring.len())
         .map(|i| {
             let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
@@ -77,11 +80,14 @@ fn ring_from(points: &[Point]) -> Result<Vec<Point>, PolygonError> {
         .sum();
     let all_collinear =
         (2..ring.len()).all(|i| orient(ring[0], ring[1], ring[i]) == Orientation::Collinear);
-    if all_collinear || area2 == 0.0 {
+    if all_collinear {
         return Err(PolygonError::ZeroArea);
     }
-    if !ring_is_simple(&ring) {
+    if folded {
         return Err(PolygonError::SelfIntersecting);
+    }
+    if area2 == 0.0 {
+        return Err(PolygonError::ZeroArea);
     }
     Ok(ring)
 }

@@ -46,6 +46,11 @@ impl DataSource for DirSource {
 /// Reads at most [`MAX_FILE_BYTES`] of a file; a larger one is refused
 /// before it fills memory.
 fn read_capped(path: &Path) -> Result<Vec<u8>, Error> {
+    read_capped_to(path, MAX_FILE_BYTES)
+}
+
+/// Reads at most `cap` bytes of a file; a larger one is refused.
+pub(crate) fn read_capped_to(path: &Path, cap: u64) -> Result<Vec<u8>, Error> {
     let fail = |reason: String| Error::Fetch { location: path.display().to_string(), reason };
     let file = std::fs::File::open(path).map_err(|e| {
         if e.kind() == std::io::ErrorKind::NotFound {
@@ -55,9 +60,9 @@ fn read_capped(path: &Path) -> Result<Vec<u8>, Error> {
         }
     })?;
     let mut bytes = Vec::new();
-    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| fail(e.to_string()))?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(fail(format!("larger than the {MAX_FILE_BYTES}-byte limit")));
+    file.take(cap + 1).read_to_end(&mut bytes).map_err(|e| fail(e.to_string()))?;
+    if bytes.len() as u64 > cap {
+        return Err(fail(format!("larger than the {cap}-byte limit")));
     }
     Ok(bytes)
 }

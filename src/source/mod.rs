@@ -4,17 +4,20 @@
 //! A source only fetches bytes by their path in the server layout
 //! (`maps/YYYY/MM/DD/air-quality-data.json`, `words/A/B/C/details.json`,
 //! `buildings/no-fly-zones.geojson`); [`load_day`] parses them (see `wire`)
-//! and validates them into a [`World`]. This module does not plan or write
-//! anything.
+//! and validates them into a [`World`]. A fleet world comes from a world
+//! file instead ([`load_world_file`], format in `worldfile`). This module
+//! does not plan or write anything.
 
 mod dir;
 mod http;
 pub mod sample;
 mod wire;
+pub mod worldfile;
 
 pub use dir::{read_text_file, DirSource};
 pub use http::HttpSource;
 pub use sample::SampleSource;
+pub use worldfile::{campus_world, parse_world, world_to_geojson};
 
 use chrono::{Datelike, NaiveDate};
 
@@ -139,6 +142,20 @@ pub fn load_zones(source: &dyn DataSource) -> Result<Vec<crate::world::NoFlyZone
     let bytes = source.fetch(ZONES_PATH)?;
     wire::parse_zones(&bytes)
         .map_err(|reason| Error::BadData { location: source.locate(ZONES_PATH), reason })
+}
+
+/// Reads and validates a world file (`FLEET.md`). A file that cannot be
+/// read, or a bad world, is [`Error::BadWorld`]: one line naming the file,
+/// the feature and the problem.
+pub fn load_world_file(path: &std::path::Path) -> Result<World, Error> {
+    let bad = |reason: String| Error::BadWorld { path: path.display().to_string(), reason };
+    let bytes = dir::read_capped_to(path, worldfile::MAX_WORLD_BYTES).map_err(|e| match e {
+        Error::Fetch { reason, .. } => bad(format!("cannot read the world file: {reason}")),
+        other => other,
+    })?;
+    let text =
+        String::from_utf8(bytes).map_err(|e| bad(format!("not valid JSON: not UTF-8 ({e})")))?;
+    worldfile::parse_world(&text).map_err(bad)
 }
 
 /// Checks that a What3Words address has three non-empty words made of
