@@ -175,7 +175,7 @@ fn short(v: &Value) -> String {
 /// globe.
 fn position(v: &Value, wh: &str) -> Result<Point, Bad> {
     let items = v.as_array().filter(|a| (2..=3).contains(&a.len()));
-    let nums: Option<Vec<f64>> = items.map(|a| a.iter().map(number).collect()).flatten();
+    let nums: Option<Vec<f64>> = items.and_then(|a| a.iter().map(number).collect());
     let Some(nums) = nums else {
         return Err(format!("{wh}: position {} is not [lng, lat]", short(v)));
     };
