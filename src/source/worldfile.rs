@@ -441,7 +441,9 @@ fn world_from_value(value: &Value, rules: Rules) -> Result<World, Bad> {
 }
 
 /// Writes `world` as a world file: the area, the zones (a Polygon each,
-/// holes included), the sensors and the depots, with the rules in the
+/// holes included, except that zones called `X [0]`, `X [1]`, ... in a row,
+/// as the parts of a MultiPolygon are named when read, become one
+/// MultiPolygon `X` again), the sensors and the depots, with the rules in the
 /// `"aqmaps"` member (their decimals as the world holds them). A campus
 /// day's rectangle becomes a five-position ring.
 pub fn world_to_geojson(world: &World) -> String {
@@ -460,13 +462,30 @@ pub fn world_to_geojson(world: &World) -> String {
         "properties": {"kind": "area", "name": world.name().unwrap_or("area")},
         "geometry": {"type": "Polygon", "coordinates": [closed(&outline)]},
     }));
-    for z in world.zones() {
-        let rings: Vec<Value> = z.polygon.rings().iter().map(|r| closed(r)).collect();
-        features.push(json!({
-            "type": "Feature",
-            "properties": {"kind": "no-fly", "name": z.name},
-            "geometry": {"type": "Polygon", "coordinates": rings},
-        }));
+    let zones = world.zones();
+    let rings = |z: &NoFlyZone| -> Value {
+        Value::Array(z.polygon.rings().iter().map(|r| closed(r)).collect())
+    };
+    let mut k = 0;
+    while k < zones.len() {
+        // Zones named "X [0]", "X [1]", ... in a row are the parts of one
+        // MultiPolygon called "X" (that is how they are read).
+        if let Some((label, n)) = multipolygon_parts(&zones[k..]) {
+            let polygons: Vec<Value> = zones[k..k + n].iter().map(rings).collect();
+            features.push(json!({
+                "type": "Feature",
+                "properties": {"kind": "no-fly", "name": label},
+                "geometry": {"type": "MultiPolygon", "coordinates": polygons},
+            }));
+            k += n;
+        } else {
+            features.push(json!({
+                "type": "Feature",
+                "properties": {"kind": "no-fly", "name": zones[k].name},
+                "geometry": {"type": "Polygon", "coordinates": rings(&zones[k])},
+            }));
+            k += 1;
+        }
     }
     for s in world.sensors() {
         let reading = match &s.reading {
@@ -521,6 +540,16 @@ pub fn world_to_geojson(world: &World) -> String {
     }
     out.push_str("]}\n");
     out
+}
+
+/// When the first zone is called `"X [0]"`: the label `X` and how many
+/// zones in a row are called `"X [0]"`, `"X [1]"`, ..., the names the parts
+/// of a MultiPolygon feature called `X` are given when read.
+fn multipolygon_parts(zones: &[NoFlyZone]) -> Option<(&str, usize)> {
+    let label = zones.first()?.name.strip_suffix(" [0]").filter(|l| !l.is_empty())?;
+    let n =
+        zones.iter().enumerate().take_while(|(j, z)| z.name == format!("{label} [{j}]")).count();
+    Some((label, n))
 }
 
 /// A campus day as a world: its sensors and zones, the confinement

@@ -61,6 +61,36 @@ fn multipolygons_and_holes_are_zones() {
 }
 
 #[test]
+fn multipolygons_are_written_back_as_multipolygons() {
+    let multi = r#"{"type":"Feature","properties":{"kind":"no-fly","name":"twins"},"geometry":{"type":"MultiPolygon","coordinates":[[[[0.001,0.004],[0.002,0.004],[0.002,0.005],[0.001,0.004]]],[[[0.007,0.001],[0.009,0.001],[0.009,0.003],[0.007,0.003],[0.007,0.001]]]]}}"#;
+    let w = parse_world(&world_text(&[multi], "")).unwrap();
+    let names: Vec<&str> = w.zones().iter().map(|z| z.name.as_str()).collect();
+    assert_eq!(names, ["block", "twins [0]", "twins [1]"]);
+    let text = world_to_geojson(&w);
+    assert_eq!(text.matches("\"MultiPolygon\"").count(), 1, "{text}");
+    assert!(text.contains(r#""name":"twins""#));
+    assert_eq!(parse_world(&text).unwrap().zones(), w.zones());
+    // A lone "[0]" part is a MultiPolygon of one; a name that only looks
+    // like a part further on stays a Polygon.
+    let mut zones = w.zones().to_vec();
+    zones[0].name = "solo [1]".into();
+    zones.truncate(2);
+    let w = World::build(WorldParts {
+        sensors: w.sensors().to_vec(),
+        zones,
+        area: w.area().clone(),
+        rules: w.rules().clone(),
+        depots: w.depots().to_vec(),
+        name: None,
+        date: None,
+    })
+    .unwrap();
+    let text = world_to_geojson(&w);
+    assert_eq!(text.matches("\"MultiPolygon\"").count(), 1, "{text}");
+    assert_eq!(parse_world(&text).unwrap().zones(), w.zones());
+}
+
+#[test]
 fn the_world_round_trips_through_its_writer() {
     let w = parse_world(&world_text(&[], r#""aqmaps":{"read_range":0.00020},"#)).unwrap();
     let text = world_to_geojson(&w);
