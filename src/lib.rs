@@ -4,7 +4,8 @@
 //! [`world::World`]; [`plan::plan`] computes a [`flight::Flight`] (pure
 //! computation, no I/O); [`check`] verifies it independently; [`report`]
 //! renders the move log and the GeoJSON map into bytes, which the binary
-//! writes. See ARCHITECTURE.md for the map of the code.
+//! writes. [`generate`] makes synthetic city worlds for tests and
+//! benchmarks. See ARCHITECTURE.md for the map of the code.
 #![warn(missing_docs)]
 
 pub mod batch;
@@ -13,6 +14,7 @@ pub mod cli;
 pub mod error;
 pub mod export;
 pub mod flight;
+pub mod generate;
 pub mod geometry;
 pub mod job;
 pub mod plan;
