@@ -10,3 +10,4 @@ mod robust;
 mod serve;
 mod util;
 mod view;
+mod world;
