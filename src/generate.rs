@@ -72,10 +72,10 @@ use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::geometry::{Area, Point, Polygon, Rect};
+use crate::geometry::{ring_area2, Area, Point, Polygon, Rect};
 use crate::world::{Depot, NoFlyZone, Reading, Rules, Sensor, World, WorldParts};
 use shapes::{Kind, Rings, Shape};
-use space::{area2, bbox_of, in_ring, ring_edges, rings_closer_than, segment_gap, Buckets, Raster};
+use space::{bbox_of, in_ring, ring_edges, rings_closer_than, segment_gap, Buckets, Raster};
 
 /// What city to generate.
 #[derive(Clone, Debug, PartialEq)]
@@ -217,8 +217,8 @@ pub fn generate_city(p: &CityParams) -> World {
     let target_zones = (ZONES_PER_SENSOR * scale_n).round() as usize;
     let zones = place_zones(&mut rng, &ring, &area, target_zones);
 
-    let zone_rings: Vec<&[Vec<Point>]> = zones.iter().map(|z| z.rings.as_slice()).collect();
-    let raster = Raster::new(&ring, &zone_rings, CELL, CLEARANCE_CAP);
+    let polygons: Vec<&Polygon> = zones.iter().map(|z| &z.polygon).collect();
+    let raster = Raster::new(&ring, &polygons, CELL, CLEARANCE_CAP);
     let free: Vec<bool> = raster.clear.iter().map(|&c| f64::from(c) >= FREE_CLEARANCE).collect();
     let main = raster.largest_component(&free);
 
@@ -261,7 +261,7 @@ fn make_area(rng: &mut ChaCha8Rng, centre: Point, scale_n: f64) -> (Vec<Point>, 
             .into_iter()
             .map(|q| Point::new(q.x * aspect.sqrt(), q.y / aspect.sqrt()))
             .collect();
-        let s = (target / (area2(&unit) / 2.0)).sqrt();
+        let s = (target / (ring_area2(&unit) / 2.0)).sqrt();
         let mut ring: Vec<Point> = unit
             .iter()
             .map(|q| rounded(Point::new(centre.x + s * q.x, centre.y + s * q.y)))
@@ -513,6 +513,8 @@ struct Sites<'a> {
     /// Cells within the path limit: where the background sensors and the
     /// cluster centres are drawn.
     reached: Vec<usize>,
+    /// The zones that may hold a sensor in a wall (not terrace blocks).
+    walled: Vec<usize>,
     taken: HashSet<(i64, i64)>,
     scratch: Vec<u32>,
 }
@@ -539,6 +541,7 @@ impl<'a> Sites<'a> {
             depots: Buckets::new(bbox, DEPOT_COVER),
             depot_points: Vec::new(),
             reached: (0..path.len()).filter(|&c| path[c] <= PATH_LIMIT).collect(),
+            walled: (0..zones.len()).filter(|&z| zones[z].kind != Kind::Terrace).collect(),
             taken: HashSet::new(),
             scratch: Vec::new(),
         }
@@ -624,13 +627,11 @@ impl<'a> Sites<'a> {
     /// free space outside the wall for 0.00025 along it either way and
     /// 0.0003 out, and a reached cell beyond; `None` after 200 tries.
     fn in_wall(&mut self, rng: &mut ChaCha8Rng) -> Option<Point> {
-        let eligible: Vec<usize> =
-            (0..self.zones.len()).filter(|&z| self.zones[z].kind != Kind::Terrace).collect();
-        if eligible.is_empty() {
+        if self.walled.is_empty() {
             return None;
         }
         for _ in 0..200 {
-            let z = eligible[rng.gen_range(0..eligible.len())];
+            let z = self.walled[rng.gen_range(0..self.walled.len())];
             let outer = &self.zones[z].rings[0];
             let long: Vec<(Point, Point)> =
                 ring_edges(outer).filter(|(a, b)| a.dist(*b) >= 0.0006).collect();
@@ -641,7 +642,7 @@ impl<'a> Sites<'a> {
             let len = a.dist(b);
             let (ux, uy) = ((b.x - a.x) / len, (b.y - a.y) / len);
             // Counter-clockwise rings have their inside on the left.
-            let side = if area2(outer) > 0.0 { 1.0 } else { -1.0 };
+            let side = if ring_area2(outer) > 0.0 { 1.0 } else { -1.0 };
             let (nx, ny) = (-uy * side, ux * side);
             let t = rng.gen_range(0.4..0.6) * len;
             let foot = Point::new(a.x + ux * t, a.y + uy * t);

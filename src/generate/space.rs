@@ -6,7 +6,7 @@
 //! `geometry` do that. These are estimates used to keep generated features
 //! apart with a margin, so rounding never matters.
 
-use crate::geometry::{point_segment_dist, segments_intersect, Point, Rect};
+use crate::geometry::{point_segment_dist, segments_intersect, Point, Polygon, Rect};
 
 /// A uniform grid of buckets over a box; an item is listed in every cell its
 /// box overlaps. Cell indices are clamped, so boxes outside the grid still
@@ -96,12 +96,6 @@ pub(super) fn in_ring(p: Point, ring: &[Point]) -> bool {
     inside
 }
 
-/// Is `p` inside the polygon made of `rings` (outer first, then holes), by
-/// the even-odd rule?
-pub(super) fn in_rings(p: Point, rings: &[Vec<Point>]) -> bool {
-    rings.iter().filter(|r| in_ring(p, r)).count() % 2 == 1
-}
-
 /// The distance between two closed segments (0 when they meet).
 pub(super) fn segment_gap(a: Point, b: Point, c: Point, d: Point) -> f64 {
     if segments_intersect(a, b, c, d) {
@@ -131,11 +125,6 @@ pub(super) fn rings_closer_than(a: &[Point], b: &[Point], d: f64) -> bool {
     ring_edges(a).any(|(p, q)| ring_edges(b).any(|(r, s)| segment_gap(p, q, r, s) < d))
 }
 
-/// Twice the signed area of a ring (positive when counter-clockwise).
-pub(super) fn area2(ring: &[Point]) -> f64 {
-    ring_edges(ring).map(|(a, b)| a.x * b.y - b.x * a.y).sum()
-}
-
 /// Unit steps to the 8 neighbours of a cell with their costs in tenths of
 /// a cell: 10 along an axis, 15 on a diagonal (more than 10·√2, so a path's
 /// cost is never less than its length).
@@ -163,9 +152,8 @@ pub(super) struct Raster {
 }
 
 impl Raster {
-    /// Rasterises the area `ring` and the zones (each a list of rings, outer
-    /// first) with cells of `cell` degrees.
-    pub(super) fn new(ring: &[Point], zones: &[&[Vec<Point>]], cell: f64, cap: f64) -> Raster {
+    /// Rasterises the area `ring` and the zones with cells of `cell` degrees.
+    pub(super) fn new(ring: &[Point], zones: &[&Polygon], cell: f64, cap: f64) -> Raster {
         let b = bbox_of(ring).expanded(cell);
         let nx = (b.width() / cell).ceil() as usize;
         let ny = (b.height() / cell).ceil() as usize;
@@ -196,17 +184,12 @@ impl Raster {
         for (a, b) in ring_edges(ring) {
             r.lower_near(bbox_of(&[a, b]).expanded(cap), |p| point_segment_dist(p, a, b));
         }
-        for rings in zones {
-            let outer = bbox_of(&rings[0]);
-            r.lower_near(outer.expanded(cap), |p| {
-                if in_rings(p, rings) {
+        for zone in zones {
+            r.lower_near(zone.bbox().expanded(cap), |p| {
+                if zone.contains_interior(p) {
                     return 0.0;
                 }
-                rings
-                    .iter()
-                    .flat_map(|ring| ring_edges(ring))
-                    .map(|(a, b)| point_segment_dist(p, a, b))
-                    .fold(f64::INFINITY, f64::min)
+                zone.edges().map(|(a, b)| point_segment_dist(p, a, b)).fold(f64::INFINITY, f64::min)
             });
         }
         r
