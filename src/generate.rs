@@ -226,7 +226,7 @@ pub fn generate_city(p: &CityParams) -> World {
     let depot_cells = place_depots(&mut rng, &raster, &main, k);
     let path = raster.geodesic(&main, &depot_cells, PATH_LIMIT);
 
-    let mut site = Sites::new(&raster, &path, &area, &zones, &ring);
+    let mut site = Sites::new(&raster, &path, &area, &zones, bbox_of(&ring));
     let mut depots = Vec::with_capacity(k);
     let width = k.to_string().len().max(2);
     for (i, &c) in depot_cells.iter().enumerate() {
@@ -525,9 +525,8 @@ impl<'a> Sites<'a> {
         path: &'a [u32],
         area: &'a Polygon,
         zones: &'a [Placed],
-        ring: &'a [Point],
+        bbox: Rect,
     ) -> Sites<'a> {
-        let bbox = bbox_of(ring);
         let mut buckets = Buckets::new(bbox, 0.002);
         for (k, z) in zones.iter().enumerate() {
             buckets.insert(k as u32, bbox_of(&z.rings[0]));
@@ -599,14 +598,15 @@ impl<'a> Sites<'a> {
         self.raster.cells_near(q, near).into_iter().any(|c| self.path[c] <= limit)
     }
 
-    /// Keeps `q` as an ordinary sensor position if it is free, near a
-    /// reached cell, covered by a depot and not taken.
-    fn try_sensor(&mut self, q: Point) -> bool {
+    /// Keeps `q`, rounded, as an ordinary sensor position if it is free,
+    /// near a reached cell, covered by a depot and not taken.
+    fn try_sensor(&mut self, q: Point) -> Option<Point> {
         let q = rounded(q);
-        self.reachable(q, SENSOR_NEAR, 0)
+        let ok = self.reachable(q, SENSOR_NEAR, 0)
             && self.free(q)
             && self.covered(q)
-            && self.taken.insert(key(q))
+            && self.taken.insert(key(q));
+        ok.then_some(q)
     }
 
     /// A uniform position over the reached cells.
@@ -616,8 +616,8 @@ impl<'a> Sites<'a> {
             let centre = self.raster.centre(c);
             let h = self.raster.cell / 2.0;
             let q = Point::new(centre.x + rng.gen_range(-h..h), centre.y + rng.gen_range(-h..h));
-            if self.try_sensor(q) {
-                return rounded(q);
+            if let Some(q) = self.try_sensor(q) {
+                return q;
             }
         }
     }
@@ -692,15 +692,10 @@ impl<'a> Sites<'a> {
         }
         for _ in 0..clustered {
             let (c, sigma, _) = clusters[weights.sample(rng)];
-            let mut kept = None;
-            for _ in 0..30 {
+            let kept = (0..30).find_map(|_| {
                 let (gx, gy) = gaussian(rng);
-                let q = Point::new(c.x + sigma * gx, c.y + sigma * gy);
-                if self.try_sensor(q) {
-                    kept = Some(rounded(q));
-                    break;
-                }
-            }
+                self.try_sensor(Point::new(c.x + sigma * gx, c.y + sigma * gy))
+            });
             let q = kept.unwrap_or_else(|| self.background(rng));
             out.push(q);
         }
