@@ -13,6 +13,7 @@ pub mod check;
 pub mod cli;
 pub mod error;
 pub mod export;
+pub mod fleet;
 pub mod flight;
 pub mod generate;
 pub mod geometry;

@@ -555,6 +555,23 @@ impl World {
         }
     }
 
+    /// The same world with another move limit (to see by how much a set
+    /// of sensors overruns the real one).
+    pub fn with_max_moves(&self, max_moves: usize) -> World {
+        let mut w = self.clone();
+        let r = &self.rules;
+        if let Ok(rules) = Rules::with_exact(
+            r.move_length,
+            r.read_range,
+            r.return_range,
+            max_moves.max(1),
+            r.exact.clone(),
+        ) {
+            w.rules = rules;
+        }
+        w
+    }
+
     /// The sensors, in the order of the day's file.
     pub fn sensors(&self) -> &[Sensor] {
         &self.sensors

@@ -139,14 +139,13 @@ impl<'a> Estimates<'a> {
 
     /// Estimated moves to finish from `pos` with `next` the first unread.
     fn h(&self, pos: Point, next: usize, mask: u64) -> f64 {
-        let zones = self.world.zones();
         let rules = self.world.rules();
         if next < self.order.len() {
-            let d = self.graph.to_target(zones, pos, self.order[next]);
+            let d = self.graph.to_target(self.world, pos, self.order[next]);
             let x = (d - rules.read_range()) / rules.move_length();
             x.max(1.0) + 0.05 * x.max(0.0) + self.suffix[next] - self.saved(next, mask)
         } else {
-            let d = self.graph.to_target(zones, pos, self.start_target);
+            let d = self.graph.to_target(self.world, pos, self.start_target);
             ((d - rules.return_range()) / rules.move_length()).max(0.0) * RETURN_WEIGHT
         }
     }

@@ -16,7 +16,7 @@ use crate::world::{NoFlyZone, World};
 
 /// How far planning corners are pushed out from the zone's corners (at the
 /// campus scale; scaled with the move length).
-const INFLATE: f64 = 2e-5;
+pub(crate) const INFLATE: f64 = 2e-5;
 
 /// Which visibility rule and which corners a [`Geodesic`] uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -73,10 +73,12 @@ struct Grid {
     edge: Vec<bool>,
     free_nx: usize,
     /// Fine cells: per target, 0 unknown, 1 the cell centre sees the
-    /// target, 2 it does not.
+    /// target, 2 it does not (empty when too big to allocate: then
+    /// `sparse` holds the same answers for the cells asked about).
     vis: Vec<Cell<u8>>,
     vis_nx: usize,
     vis_ny: usize,
+    sparse: std::cell::RefCell<rustc_hash::FxHashMap<(u32, u32, u32), bool>>,
 }
 
 const FREE_CELL: f64 = 1e-4;
@@ -137,16 +139,27 @@ impl Grid {
                 near[j * free_nx + i] = bits;
             }
         }
-        let (vis_nx, vis_ny) = if fits(vis_cell, targets) {
-            (
-                (area.width() / vis_cell).ceil().max(1.0) as usize,
-                (area.height() / vis_cell).ceil().max(1.0) as usize,
-            )
+        let dims =
+            ((area.width() / vis_cell).ceil().max(1.0), (area.height() / vis_cell).ceil().max(1.0));
+        let (vis_nx, vis_ny) =
+            if dims.0 * dims.1 < 4e9 { (dims.0 as usize, dims.1 as usize) } else { (0, 0) };
+        let vis = if fits(vis_cell, targets) {
+            (0..vis_nx * vis_ny * targets).map(|_| Cell::new(0)).collect()
         } else {
-            (0, 0)
+            Vec::new()
         };
-        let vis = (0..vis_nx * vis_ny * targets).map(|_| Cell::new(0)).collect();
-        Grid { area, free_cell, vis_cell, near, edge, free_nx, vis, vis_nx, vis_ny }
+        Grid {
+            area,
+            free_cell,
+            vis_cell,
+            near,
+            edge,
+            free_nx,
+            vis,
+            vis_nx,
+            vis_ny,
+            sparse: Default::default(),
+        }
     }
 
     /// A grid that caches nothing (for the bound graph).
@@ -161,6 +174,7 @@ impl Grid {
             vis: Vec::new(),
             vis_nx: 0,
             vis_ny: 0,
+            sparse: Default::default(),
         }
     }
 
@@ -202,6 +216,27 @@ pub fn clear(
                 && area.is_none_or(|p| !p.boundary_meets_segment(a, b))
         }
         Kind::Bound => !zones.iter().any(|z| enters_deeply(&z.polygon, a, b)),
+    }
+}
+
+/// [`clear`] with the world's zone index: only zones near the segment are
+/// tested (same answer).
+pub fn clear_in(
+    kind: Kind,
+    world: &World,
+    area: Option<&crate::geometry::Polygon>,
+    a: Point,
+    b: Point,
+) -> bool {
+    match kind {
+        Kind::Planning => {
+            !world.segment_touches_zone(a, b)
+                && area.is_none_or(|p| !p.boundary_meets_segment(a, b))
+        }
+        Kind::Bound => {
+            let zones = world.zones();
+            !world.zones_near(a, b).into_iter().any(|k| enters_deeply(&zones[k].polygon, a, b))
+        }
     }
 }
 
@@ -264,7 +299,7 @@ fn enters_deeply(poly: &crate::geometry::Polygon, a: Point, b: Point) -> bool {
 /// space: the convex corners of every zone's outer ring (pushed out), the
 /// reflex corners of its holes (pushed into the hole), and the reflex
 /// corners of the area polygon (pushed inwards).
-fn planning_corners(zones: &[NoFlyZone], area: &Area, inflate: f64) -> Vec<Point> {
+pub(crate) fn planning_corners(zones: &[NoFlyZone], area: &Area, inflate: f64) -> Vec<Point> {
     let mut out = Vec::new();
     for z in zones {
         for (k, ring) in z.polygon.rings().iter().enumerate() {
@@ -313,8 +348,10 @@ fn bend_corners(v: &[Point], free_inside: bool, inflate: f64, out: &mut Vec<Poin
 /// or on a zone (a sensor read from outside its building), which no
 /// segment may reach: just outside the nearest edge, `INFLATE` off it.
 /// `None` when the target is free, or when that point is not free either.
-fn anchor_outside(zones: &[NoFlyZone], t: Point, inflate: f64) -> Option<Point> {
-    let zone = zones.iter().find(|z| z.polygon.contains_closed(t))?;
+pub(crate) fn anchor_outside(world: &World, t: Point, inflate: f64) -> Option<Point> {
+    let zones = world.zones();
+    let k = world.zones_near(t, t).into_iter().find(|&k| zones[k].polygon.contains_closed(t))?;
+    let zone = &zones[k];
     let poly = &zone.polygon;
     // The nearest edge, and whether its ring is the outer one (for the
     // direction of "out of the zone").
@@ -342,7 +379,7 @@ fn anchor_outside(zones: &[NoFlyZone], t: Point, inflate: f64) -> Option<Point> 
     let s = if ccw { 1.0 } else { -1.0 };
     let (nx, ny) = (s * dy / len, -s * dx / len);
     let q = Point::new(a.x + u * dx + nx * inflate, a.y + u * dy + ny * inflate);
-    let free = !zones.iter().any(|z| z.polygon.contains_closed(q));
+    let free = !world.zones_near(q, q).into_iter().any(|k| zones[k].polygon.contains_closed(q));
     free.then_some(q)
 }
 
@@ -360,14 +397,14 @@ impl Geodesic {
             Kind::Planning => area.polygon_part(),
             Kind::Bound => None,
         };
-        let clear = |a: Point, b: Point| clear(kind, zones, area_poly, a, b);
+        let clear = |a: Point, b: Point| clear_in(kind, world, area_poly, a, b);
         let inflate = INFLATE * world.rules().scale();
         let raw_targets = targets;
         let (anchors, extra): (Vec<Point>, Vec<f64>) = targets
             .iter()
             .map(|&t| match kind {
                 Kind::Planning => {
-                    anchor_outside(zones, t, inflate).map_or((t, 0.0), |a| (a, a.dist(t)))
+                    anchor_outside(world, t, inflate).map_or((t, 0.0), |a| (a, a.dist(t)))
                 }
                 Kind::Bound => (t, 0.0),
             })
@@ -506,21 +543,33 @@ impl Geodesic {
 
     /// Does `p` see target `t` (by the planning rule)? Cached per fine cell
     /// (decided at the cell's centre), so only an estimate near walls.
-    fn sees(&self, zones: &[NoFlyZone], p: Point, t: usize) -> bool {
+    fn sees(&self, world: &World, p: Point, t: usize) -> bool {
         let g = &self.grid;
         let Some((i, j)) = g.cell(p, g.vis_cell, g.vis_nx, g.vis_ny) else {
-            return clear(self.kind, zones, self.area.as_deref(), p, self.targets[t]);
+            return clear_in(self.kind, world, self.area.as_deref(), p, self.targets[t]);
         };
+        let centre = || {
+            Point::new(
+                g.area.min_x + (i as f64 + 0.5) * g.vis_cell,
+                g.area.min_y + (j as f64 + 0.5) * g.vis_cell,
+            )
+        };
+        if g.vis.is_empty() {
+            let key = (i as u32, j as u32, t as u32);
+            if let Some(&seen) = g.sparse.borrow().get(&key) {
+                return seen;
+            }
+            let seen = clear_in(self.kind, world, self.area.as_deref(), centre(), self.targets[t]);
+            g.sparse.borrow_mut().insert(key, seen);
+            return seen;
+        }
         let slot = &g.vis[(t * g.vis_ny + j) * g.vis_nx + i];
         match slot.get() {
             1 => true,
             2 => false,
             _ => {
-                let c = Point::new(
-                    g.area.min_x + (i as f64 + 0.5) * g.vis_cell,
-                    g.area.min_y + (j as f64 + 0.5) * g.vis_cell,
-                );
-                let seen = clear(self.kind, zones, self.area.as_deref(), c, self.targets[t]);
+                let seen =
+                    clear_in(self.kind, world, self.area.as_deref(), centre(), self.targets[t]);
                 slot.set(if seen { 1 } else { 2 });
                 seen
             }
@@ -537,11 +586,11 @@ impl Geodesic {
     /// centre of `p`'s fine grid cell), otherwise via the best corner, whose
     /// distance to `t` is exact (whether `p` sees that corner is not
     /// checked, to keep it fast).
-    pub fn to_target(&self, zones: &[NoFlyZone], p: Point, t: usize) -> f64 {
+    pub fn to_target(&self, world: &World, p: Point, t: usize) -> f64 {
         let target = self.targets[t];
         let visible = match self.kind {
-            Kind::Planning => self.sees(zones, p, t),
-            Kind::Bound => clear(self.kind, zones, None, p, target),
+            Kind::Planning => self.sees(world, p, t),
+            Kind::Bound => clear_in(self.kind, world, None, p, target),
         };
         if visible {
             return p.dist(target) + self.extra[t];
@@ -556,7 +605,7 @@ impl Geodesic {
             best = best.min(p.dist(v) + d);
         }
         match &self.relaxed {
-            Some(relaxed) if best.is_infinite() => relaxed.to_target(zones, p, t),
+            Some(relaxed) if best.is_infinite() => relaxed.to_target(world, p, t),
             _ => best,
         }
     }
@@ -675,7 +724,7 @@ mod tests {
         assert!(d.is_finite() && d > 0.0005 + 0.001 + 0.00005, "{d}");
         assert!(d < 0.0035, "{d}");
         // From straight above, the distance is to the wall plus the way in.
-        let above = g.to_target(&zones, Point::new(0.0005, 0.0015), 0);
+        let above = g.to_target(&world(&zones), Point::new(0.0005, 0.0015), 0);
         assert!((above - 0.00055).abs() < 1e-4, "{above}");
         // The bound graph never uses anchors: no way in (`bound` then uses
         // the straight distance, as the read disk is not clear).
@@ -696,6 +745,6 @@ mod tests {
         let d = p.between(0, 1);
         assert!(d.is_finite(), "{d}");
         assert_eq!(d, b.between(0, 1));
-        assert!(p.to_target(&zones, Point::new(0.5, -2.0), 1).is_finite());
+        assert!(p.to_target(&world(&zones), Point::new(0.5, -2.0), 1).is_finite());
     }
 }

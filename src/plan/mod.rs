@@ -243,6 +243,11 @@ fn order_cost(costs: &tour::Costs, order: &[usize]) -> f64 {
     c
 }
 
+/// Orders longer than this rank at most [`RANKED`] neighbours.
+const LONG_ORDER: usize = 64;
+/// See [`LONG_ORDER`].
+const RANKED: usize = 300;
+
 /// Or-opt and 2-opt neighbours of `order` that the estimate says are at
 /// most `tau` worse, most promising first.
 fn neighbours(ctx: &Ctx, costs: &tour::Costs, order: &[usize], tau: f64) -> Vec<Vec<usize>> {
@@ -284,6 +289,13 @@ fn neighbours(ctx: &Ctx, costs: &tour::Costs, order: &[usize], tau: f64) -> Vec<
                 out.push((d, o));
             }
         }
+    }
+    // Long orders (fleet sorties, far beyond a campus day's 33 sensors)
+    // have thousands of survivors, and the relaxed length costs O(m) each:
+    // only the most promising by the estimate are ranked.
+    if m > LONG_ORDER && out.len() > RANKED {
+        out.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+        out.truncate(RANKED);
     }
     // Rank the survivors by the relaxed path length, which knows that a
     // read point serves two legs.
@@ -474,6 +486,37 @@ fn restarts(ctx: &Ctx, sensors: &[usize], p: &Params, seed: u64) -> Option<Vec<S
         }
     }
     best
+}
+
+/// Plans a flight that reads every sensor of `world` from `start` with the
+/// order search alone (the first step of [`plan`], so where it succeeds the
+/// flight is the one [`plan`] returns): `None` when no beam finishes within
+/// the move limit (the sensors do not fit, or one cannot be reached). No
+/// fallback, no lower bound: this is how a fleet sortie is flown.
+pub fn plan_complete(
+    world: &World,
+    start: Point,
+    cfg: &PlanConfig,
+) -> Result<Option<Flight>, PlanError> {
+    FlightBuilder::new(world, start)?;
+    let n = world.sensors().len();
+    if n == 0 || n > world.rules().max_moves() {
+        return Ok(None);
+    }
+    let mut targets: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
+    targets.push(start);
+    let graph = Geodesic::new(Kind::Planning, world, &targets);
+    let ctx = Ctx { world, graph: &graph, start, start_target: n };
+    let all: Vec<usize> = (0..n).collect();
+    let Some(steps) = portfolio(&ctx, &all, cfg.effort, cfg.seed) else {
+        return Ok(None);
+    };
+    let mut b = FlightBuilder::new(world, start)?;
+    for (h, r) in steps {
+        b.step(h, r).map_err(PlanError::Internal)?;
+    }
+    let flight = b.finish();
+    Ok((flight.returned() && flight.reads() == n).then_some(flight))
 }
 
 /// Plans the flight for `world` from `start`.

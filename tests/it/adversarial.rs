@@ -489,7 +489,8 @@ fn broken_polygons_are_refused_naming_the_feature() {
             ]),
             "boundary intersects itself",
         ),
-        // A symmetric bow tie: its signed area is zero.
+        // A symmetric bow tie: its signed area is zero, but first of all
+        // its boundary crosses itself (as the fleet referee says too).
         (
             json!([
                 [-3.189, 55.945],
@@ -498,7 +499,7 @@ fn broken_polygons_are_refused_naming_the_feature() {
                 [-3.189, 55.9455],
                 [-3.189, 55.945]
             ]),
-            "zero area",
+            "boundary intersects itself",
         ),
         (
             json!([[-3.189, 55.945], [-3.1885, 55.945], [-3.188, 55.945], [-3.189, 55.945]]),

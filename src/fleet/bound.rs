@@ -1,0 +1,180 @@
+//! A proven lower bound on the total moves of any legal plan that reads a
+//! given set `R` of sensors of a fleet world.
+//!
+//! # The argument
+//!
+//! Let `L` be the move length, `r` the read range and `ρ` the return range.
+//! Take any legal plan reading every sensor of `R`; its sorties `k = 1..K`
+//! fly from depots `d_k`, sortie `k` reading `a_{k,1} … a_{k,m}` (in that
+//! order, each strictly within `r` of a move's end, at least one move
+//! before the first read and between reads) and ending strictly within `ρ`
+//! of `d_k`. As in the single-flight bound (`plan::bound`, steps 1–3, with
+//! straight distances, which need no visibility):
+//!
+//! - the first leg has at least `out(a) = max(1, ⌈(|d − a| − r)/L⌉)` moves
+//!   for its depot `d`, so at least `out*(a)`, the minimum over all depots;
+//! - a leg between reads of `a` and `b` has at least
+//!   `leg(a, b) = max(1, ⌈(|a − b| − 2r)/L⌉)` moves;
+//! - the way back from the last read `z` has at least
+//!   `ret*(z) = min_d max(0, ⌈(|z − d| − r − ρ)/L⌉)` moves.
+//!
+//! Merge all depots into one node `0`. Sortie `k` without its way back is
+//! a path from `0` through its sensors; the union of these `K` paths is a
+//! spanning tree `T` of `{0} ∪ R` (every sensor read once, in one path).
+//! So the total is at least `w(T) + Σ_k ret*(z_k)` with `w` the costs
+//! above (`out*` on edges at `0`). For any penalties `π` on sensors, every
+//! sensor has degree 2 in `T` plus "being a last read" (degree 1 and last,
+//! or degree 2 and not last), so adding `Σ_a π_a (deg_T(a) + [a last] − 2)
+//! = 0` gives
+//!
+//! `total ≥ MST_π + Σ_k (ret*(z_k) + π_{z_k}) − 2 Σ π`,
+//!
+//! where `MST_π` is a minimum spanning tree of the complete graph under
+//! `w(u, v) + π_u + π_v` (`π_0 = 0`): `T` is one spanning tree. The `z_k`
+//! are `K` distinct sensors, so their sum is at least the sum of the `K`
+//! smallest values `ret*(a) + π_a`, and `K` is at least `K_min`: one, the
+//! reads over the move limit, and the bound itself over the move limit
+//! (`K · max_moves ≥ total`). Taking the smallest `K_min` values and every
+//! further negative one covers every `K ≥ K_min`. Costs are integers and
+//! the bound holds for every `π`, so its ceiling, maximised over `π` by
+//! subgradient steps, is a lower bound. The minimum spanning tree is
+//! always computed on the complete graph (Prim, `O(|R|²)`), so nothing is
+//! missed by a candidate list.
+//!
+//! Float rounding: each quotient is rounded down a hair before its ceiling
+//! (as in `plan::bound`), so rounding can only lower the bound.
+
+use super::costs::Costs;
+use crate::geometry::Point;
+use crate::world::World;
+
+/// Subgradient iterations.
+const ITERATIONS: usize = 60;
+
+/// The lower bound on the total moves of a plan reading `read` (sensor
+/// indices). `costs` only supplies the world; distances are straight.
+pub fn lower_bound(world: &World, _costs: &Costs, read: &[usize]) -> usize {
+    if read.is_empty() {
+        return 0;
+    }
+    let r = world.rules();
+    let (l, rr, rho) = (r.move_length(), r.read_range(), r.return_range());
+    let moves = |len: f64| -> f64 {
+        if len <= 0.0 {
+            0.0
+        } else {
+            (len / l * (1.0 - 1e-12) - 1e-9).ceil().max(0.0)
+        }
+    };
+    let pts: Vec<Point> = read.iter().map(|&i| world.sensors()[i].position).collect();
+    let depots: Vec<Point> = world.depots().iter().map(|d| d.position).collect();
+    let out: Vec<f64> = pts
+        .iter()
+        .map(|&p| {
+            depots.iter().map(|&d| moves(d.dist(p) - rr).max(1.0)).fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let ret: Vec<f64> = pts
+        .iter()
+        .map(|&p| depots.iter().map(|&d| moves(d.dist(p) - rr - rho)).fold(f64::INFINITY, f64::min))
+        .collect();
+    let leg = |a: usize, b: usize| moves(pts[a].dist(pts[b]) - 2.0 * rr).max(1.0);
+    let n = pts.len();
+    let max_moves = r.max_moves() as f64;
+    // Each evaluation is a Prim over the complete graph: fewer of them on
+    // big worlds.
+    let iterations = if n <= 2000 {
+        ITERATIONS
+    } else {
+        ((ITERATIONS as f64) * (2000.0 / n as f64).powi(2)).max(4.0) as usize
+    };
+    let mut k_min = ((n as f64) / max_moves).ceil().max(1.0);
+    let mut pi = vec![0.0f64; n];
+    let mut best = f64::NEG_INFINITY;
+    let mut step = 1.0;
+    let mut stall = 0;
+    for _ in 0..iterations {
+        let (value, degree, lasts) = evaluate(n, &leg, &out, &ret, &pi, k_min as usize);
+        if value > best + 1e-9 {
+            best = value;
+            stall = 0;
+            // The total is at least the bound: at least that many sorties.
+            k_min = k_min.max(((best - 1e-6).ceil() / max_moves).ceil());
+        } else {
+            stall += 1;
+            if stall >= 5 {
+                step *= 0.6;
+                stall = 0;
+            }
+        }
+        let g: Vec<f64> =
+            (0..n).map(|a| f64::from(degree[a]) + f64::from(u8::from(lasts[a])) - 2.0).collect();
+        let norm: f64 = g.iter().map(|x| x * x).sum();
+        if norm == 0.0 || step < 1e-3 {
+            break;
+        }
+        for a in 0..n {
+            pi[a] += step * g[a];
+        }
+    }
+    (best - 1e-6).ceil().max(0.0) as usize
+}
+
+/// The bound for penalties `pi`, the tree degrees of the sensors, and which
+/// sensors were taken as last reads.
+fn evaluate(
+    n: usize,
+    leg: &impl Fn(usize, usize) -> f64,
+    out: &[f64],
+    ret: &[f64],
+    pi: &[f64],
+    k_min: usize,
+) -> (f64, Vec<u32>, Vec<bool>) {
+    // Prim on nodes 0 (the depots) and 1..=n (sensor a is node a + 1).
+    let mut in_tree = vec![false; n + 1];
+    let mut key = vec![f64::INFINITY; n + 1];
+    let mut parent = vec![usize::MAX; n + 1];
+    let mut degree = vec![0u32; n];
+    in_tree[0] = true;
+    for a in 0..n {
+        key[a + 1] = out[a] + pi[a];
+        parent[a + 1] = 0;
+    }
+    let mut total = 0.0;
+    for _ in 0..n {
+        let mut u = usize::MAX;
+        for v in 1..=n {
+            if !in_tree[v] && (u == usize::MAX || key[v] < key[u]) {
+                u = v;
+            }
+        }
+        in_tree[u] = true;
+        total += key[u];
+        degree[u - 1] += 1;
+        if parent[u] != 0 {
+            degree[parent[u] - 1] += 1;
+        }
+        for v in 1..=n {
+            if !in_tree[v] {
+                let c = leg(u - 1, v - 1) + pi[u - 1] + pi[v - 1];
+                if c < key[v] {
+                    key[v] = c;
+                    parent[v] = u;
+                }
+            }
+        }
+    }
+    // The K smallest "last read" values, K >= k_min, with every further
+    // negative one.
+    let mut lasts_v: Vec<(f64, usize)> = (0..n).map(|a| (ret[a] + pi[a], a)).collect();
+    lasts_v.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    let mut lasts = vec![false; n];
+    for (k, &(v, a)) in lasts_v.iter().enumerate() {
+        if k < k_min || v < 0.0 {
+            total += v;
+            lasts[a] = true;
+        }
+    }
+    total -= 2.0 * pi.iter().sum::<f64>();
+    (total, degree, lasts)
+}

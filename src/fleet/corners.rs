@@ -1,0 +1,278 @@
+//! Obstacle-avoiding distances at city scale, on a local visibility graph
+//! of the no-fly zones' corners.
+//!
+//! The corners are the single-flight planner's (`plan::graph`): every zone
+//! corner where a shortest path can bend, pushed slightly into free space,
+//! and the reflex corners of the area. Two corners are joined when the
+//! segment between them is clear by the planning rule (it touches no zone
+//! and not the area's boundary) and they are at most [`RADIUS`] apart: in a
+//! city a shortest path bends every few buildings, so a local graph loses
+//! nothing that matters for estimates and is built in near-linear time. A
+//! distance is the straight one when the segment is clear, else an A*
+//! search over the corners. Everything is an estimate for routing: the
+//! move-level search and the checker decide legality exactly. No I/O.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+
+use super::costs::PointGrid;
+use crate::geometry::Point;
+use crate::plan::graph::{anchor_outside, planning_corners, INFLATE};
+use crate::world::World;
+
+/// The longest corner-to-corner hop, in moves.
+pub const RADIUS_MOVES: f64 = 12.0;
+
+/// The corners of a world and who sees whom.
+pub struct Corners<'w> {
+    world: &'w World,
+    pts: Vec<Point>,
+    grid: PointGrid,
+    radius: f64,
+    /// Per corner: the corners it sees within the radius, with the length.
+    adj: Vec<Vec<(u32, f64)>>,
+}
+
+/// A point's way onto the graph: where it is measured from (the point, or
+/// a spot just outside the zone it is in) and the corners that spot sees.
+#[derive(Clone, Debug)]
+pub struct Access {
+    /// The spot measured from.
+    pub at: Point,
+    /// Its distance to the real point (0 unless inside a zone).
+    pub extra: f64,
+    /// Corners it sees within the radius, with lengths.
+    pub sees: Vec<(u32, f64)>,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+struct Open {
+    f: f64,
+    g: f64,
+    node: u32,
+}
+
+impl Eq for Open {}
+
+impl Ord for Open {
+    fn cmp(&self, other: &Open) -> Ordering {
+        other.f.total_cmp(&self.f).then_with(|| other.node.cmp(&self.node))
+    }
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Open) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// The goal of a search: a node index past the corners.
+const GOAL: u32 = u32::MAX - 1;
+
+impl<'w> Corners<'w> {
+    /// The corners of `world` and their visibility within the radius
+    /// (in parallel).
+    pub fn new(world: &'w World) -> Corners<'w> {
+        let scale = world.rules().scale();
+        let pts: Vec<Point> = planning_corners(world.zones(), world.area(), INFLATE * scale)
+            .into_iter()
+            .filter(|&p| world.position_is_free(p))
+            .collect();
+        let radius = RADIUS_MOVES * world.rules().move_length();
+        let grid = PointGrid::new(&pts);
+        let mut c = Corners { world, pts, grid, radius, adj: Vec::new() };
+        let adj: Vec<Vec<(u32, f64)>> = (0..c.pts.len())
+            .into_par_iter()
+            .map(|i| {
+                let p = c.pts[i];
+                c.within(p)
+                    .into_iter()
+                    .filter(|&j| j as usize != i)
+                    .filter(|&j| c.clear(p, c.pts[j as usize]))
+                    .map(|j| (j, p.dist(c.pts[j as usize])))
+                    .collect()
+            })
+            .collect();
+        c.adj = adj;
+        c
+    }
+
+    /// Number of corners.
+    pub fn len(&self) -> usize {
+        self.pts.len()
+    }
+
+    /// True for a world without corners.
+    pub fn is_empty(&self) -> bool {
+        self.pts.is_empty()
+    }
+
+    fn within(&self, p: Point) -> Vec<u32> {
+        if self.pts.is_empty() {
+            return Vec::new();
+        }
+        self.grid.within(&self.pts, p, self.radius)
+    }
+
+    /// Is the segment clear by the planning rule?
+    pub fn clear(&self, a: Point, b: Point) -> bool {
+        let w = self.world;
+        !w.segment_touches_zone(a, b)
+            && w.area().polygon_part().is_none_or(|p| !p.boundary_meets_segment(a, b))
+    }
+
+    /// How `p` joins the graph.
+    pub fn access(&self, p: Point) -> Access {
+        let inflate = INFLATE * self.world.rules().scale();
+        let (at, extra) = match anchor_outside(self.world, p, inflate) {
+            Some(q) => (q, q.dist(p)),
+            None => (p, 0.0),
+        };
+        let sees = self
+            .within(at)
+            .into_iter()
+            .filter(|&j| self.clear(at, self.pts[j as usize]))
+            .map(|j| (j, at.dist(self.pts[j as usize])))
+            .collect();
+        Access { at, extra, sees }
+    }
+
+    /// The obstacle-avoiding distance between two accesses: straight when
+    /// clear, else the shortest way over the corners, searched up to
+    /// `limit`; `None` beyond it.
+    pub fn distance(&self, a: &Access, b: &Access, limit: f64) -> Option<f64> {
+        let ends = a.extra + b.extra;
+        if self.clear(a.at, b.at) {
+            return Some(a.at.dist(b.at) + ends);
+        }
+        let goal: FxHashMap<u32, f64> = b.sees.iter().copied().collect();
+        let h = |n: u32| self.pts[n as usize].dist(b.at);
+        let mut g: FxHashMap<u32, f64> = FxHashMap::default();
+        let mut heap = BinaryHeap::new();
+        for &(c, d) in &a.sees {
+            if g.get(&c).is_none_or(|&old| d < old) {
+                g.insert(c, d);
+                heap.push(Open { f: d + h(c), g: d, node: c });
+            }
+        }
+        let mut best_goal = f64::INFINITY;
+        while let Some(Open { f, g: gc, node }) = heap.pop() {
+            if f + ends > limit || f >= best_goal {
+                break;
+            }
+            if node == GOAL {
+                return Some(gc + ends);
+            }
+            if g.get(&node).is_some_and(|&best| gc > best) {
+                continue;
+            }
+            if let Some(&d) = goal.get(&node) {
+                let total = gc + d;
+                if total < best_goal {
+                    best_goal = total;
+                    heap.push(Open { f: total, g: total, node: GOAL });
+                }
+            }
+            for &(n, len) in &self.adj[node as usize] {
+                let ng = gc + len;
+                if g.get(&n).is_none_or(|&old| ng < old) {
+                    g.insert(n, ng);
+                    heap.push(Open { f: ng + h(n), g: ng, node: n });
+                }
+            }
+        }
+        (best_goal + ends <= limit).then_some(best_goal + ends)
+    }
+
+    /// Shortest lengths from `a` to every corner within `limit` (Dijkstra).
+    pub fn field(&self, a: &Access, limit: f64) -> FxHashMap<u32, f64> {
+        let mut g: FxHashMap<u32, f64> = FxHashMap::default();
+        let mut heap = BinaryHeap::new();
+        for &(c, d) in &a.sees {
+            let d = d + a.extra;
+            if d <= limit && g.get(&c).is_none_or(|&old| d < old) {
+                g.insert(c, d);
+                heap.push(Open { f: d, g: d, node: c });
+            }
+        }
+        while let Some(Open { g: gc, node, .. }) = heap.pop() {
+            if g.get(&node).is_some_and(|&best| gc > best) {
+                continue;
+            }
+            for &(n, len) in &self.adj[node as usize] {
+                let ng = gc + len;
+                if ng <= limit && g.get(&n).is_none_or(|&old| ng < old) {
+                    g.insert(n, ng);
+                    heap.push(Open { f: ng, g: ng, node: n });
+                }
+            }
+        }
+        g
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Polygon, Rect};
+    use crate::world::{NoFlyZone, Reading, Sensor};
+
+    fn world(zones: Vec<NoFlyZone>) -> World {
+        let s = Sensor {
+            location: "a.b.c".into(),
+            position: Point::new(0.001, 0.001),
+            battery: 50.0,
+            reading: Reading::Value(1.0),
+        };
+        World::new(vec![s], zones, Rect { min_x: 0.0, min_y: 0.0, max_x: 0.01, max_y: 0.01 })
+            .unwrap()
+    }
+
+    fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> NoFlyZone {
+        let p = Polygon::new(&[
+            Point::new(x0, y0),
+            Point::new(x1, y0),
+            Point::new(x1, y1),
+            Point::new(x0, y1),
+        ])
+        .unwrap();
+        NoFlyZone { name: "z".into(), polygon: p }
+    }
+
+    #[test]
+    fn distances_go_round_a_block_and_are_straight_in_the_open() {
+        let w = world(vec![square(0.004, 0.004, 0.006, 0.006)]);
+        let c = Corners::new(&w);
+        assert_eq!(c.len(), 4);
+        let (p, q) = (Point::new(0.003, 0.005), Point::new(0.007, 0.005));
+        let (a, b) = (c.access(p), c.access(q));
+        let d = c.distance(&a, &b, 1.0).unwrap();
+        // Round a corner: (0.003,0.005) -> (0.004,0.006) -> (0.006,0.006) -> (0.007,0.005).
+        let expected = 2.0 * 0.001f64.hypot(0.001) + 0.002;
+        assert!(d >= expected && d < expected + 1e-4, "{d} vs {expected}");
+        assert!(c.distance(&a, &b, 0.004).is_none(), "the limit stops the search");
+        let open = c.access(Point::new(0.003, 0.008));
+        assert_eq!(c.distance(&a, &open, 1.0), Some(0.003));
+        let field = c.field(&a, 1.0);
+        let via: f64 = b
+            .sees
+            .iter()
+            .filter_map(|&(k, l)| field.get(&k).map(|g| g + l))
+            .fold(f64::INFINITY, f64::min);
+        assert!((via - d).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_point_inside_a_zone_is_measured_from_outside_its_wall() {
+        let w = world(vec![square(0.004, 0.004, 0.006, 0.006)]);
+        let c = Corners::new(&w);
+        let inside = c.access(Point::new(0.005, 0.00595));
+        assert!(inside.extra > 0.0 && inside.extra < 1e-4);
+        let above = c.access(Point::new(0.005, 0.007));
+        let d = c.distance(&inside, &above, 1.0).unwrap();
+        assert!((d - 0.00105).abs() < 1e-4, "{d}");
+    }
+}

@@ -1,0 +1,384 @@
+//! Move-cost estimates between the points of a fleet day (sensors and
+//! depots), scaled to tens of thousands of sensors: no all-pairs matrix.
+//!
+//! A pair's distance is the straight one when the segment is clear (the
+//! planning rule: it touches no zone and stays inside the area), else the
+//! length of a shortest way over the zones' corners ([`Corners`]). Each sensor
+//! gets its `k` nearest sensors (found on a uniform grid) as candidate
+//! neighbours, measured up front in parallel; the depots within reach of a
+//! sensor are measured by one bounded Dijkstra field per depot; any other
+//! pair is measured on demand and cached. Distances become estimated moves
+//! calibrated on flown sorties (see [`LEG_DISCOUNT`]): a leg between two
+//! reads is `max(1, (D − 0.65r)/L)`, the first leg from a depot
+//! `max(1, (D − 0.4r)/L)` and the way back `max(0, (D − 0.4r − ρ)/L)`.
+//!
+//! This module does no I/O; it decides nothing about legality.
+
+use std::cell::RefCell;
+
+use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+
+use super::corners::{Access, Corners};
+use crate::geometry::Point;
+use crate::world::World;
+
+/// Candidate neighbours kept per sensor.
+pub const NEIGHBOURS: usize = 16;
+
+/// How much of the two read ranges a leg between reads saves, in read
+/// ranges. Calibrated on flown sorties: where sensors are dense a flight
+/// cannot read every sensor from the best side of its disk, so a leg of
+/// `d` takes about `(d − 0.65 r)/L` moves, not the `(d − 2r)/L` of the
+/// single-flight relaxation (city-400, 390 legs between consecutive reads
+/// of flown sorties: mean error under 0.04 moves, and within 0.15 moves of
+/// the mean for every distance from 1.5 to 5.5 moves).
+pub const LEG_DISCOUNT: f64 = 0.65;
+
+/// The same for the first leg from a depot and the way back.
+pub const END_DISCOUNT: f64 = 0.4;
+
+/// Distances and estimated move costs for one world.
+/// What measuring a pair needs (shared by worker threads).
+struct Measure<'w> {
+    world: &'w World,
+    corners: Corners<'w>,
+    /// Sensor positions.
+    points: Vec<Point>,
+    /// How each sensor joins the corner graph.
+    access: Vec<Access>,
+}
+
+/// Distances and estimated move costs for one world.
+pub struct Costs<'w> {
+    world: &'w World,
+    m: Measure<'w>,
+    /// Per sensor: its candidate neighbours (sensor, distance), nearest first.
+    near: Vec<Vec<(u32, f64)>>,
+    /// Per sensor: the depots that can serve it (depot, distance), nearest first.
+    depots: Vec<Vec<(u32, f64)>>,
+    cache: RefCell<FxHashMap<(u32, u32), f64>>,
+}
+/// A uniform grid of points for nearest-neighbour queries.
+pub struct PointGrid {
+    x0: f64,
+    y0: f64,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl PointGrid {
+    /// A grid over `points` with about two points per cell.
+    pub fn new(points: &[Point]) -> PointGrid {
+        let bbox = crate::geometry::Rect::around(points.iter().copied())
+            .unwrap_or(crate::geometry::Rect { min_x: 0.0, min_y: 0.0, max_x: 1.0, max_y: 1.0 });
+        let area = (bbox.width() * bbox.height()).max(1e-300);
+        let cell = (2.0 * area / points.len().max(1) as f64).sqrt().max(1e-12);
+        let nx = ((bbox.width() / cell) as usize + 1).min(4096);
+        let ny = ((bbox.height() / cell) as usize + 1).min(4096);
+        let cell = (bbox.width() / nx as f64).max(bbox.height() / ny as f64).max(1e-12);
+        let mut g = PointGrid {
+            x0: bbox.min_x,
+            y0: bbox.min_y,
+            cell,
+            nx,
+            ny,
+            start: Vec::new(),
+            items: Vec::new(),
+        };
+        let mut lists = vec![Vec::new(); nx * ny];
+        for (k, &p) in points.iter().enumerate() {
+            let (i, j) = g.cell_of(p);
+            lists[j * nx + i].push(k as u32);
+        }
+        g.start.push(0);
+        for l in lists {
+            g.items.extend(l);
+            g.start.push(g.items.len() as u32);
+        }
+        g
+    }
+
+    fn cell_of(&self, p: Point) -> (usize, usize) {
+        let i = ((p.x - self.x0) / self.cell).floor().clamp(0.0, (self.nx - 1) as f64) as usize;
+        let j = ((p.y - self.y0) / self.cell).floor().clamp(0.0, (self.ny - 1) as f64) as usize;
+        (i, j)
+    }
+
+    /// Indices of `points` (the points the grid was built on) within `r`
+    /// of `p`, ascending.
+    pub fn within(&self, points: &[Point], p: Point, r: f64) -> Vec<u32> {
+        let k = ((r / self.cell).ceil() as i64).max(1);
+        // The cell of p, unclamped: p may lie outside the grid's box.
+        let ci = ((p.x - self.x0) / self.cell).floor() as i64;
+        let cj = ((p.y - self.y0) / self.cell).floor() as i64;
+        let mut out = Vec::new();
+        for j in (cj - k).max(0)..=(cj + k).min(self.ny as i64 - 1) {
+            for i in (ci - k).max(0)..=(ci + k).min(self.nx as i64 - 1) {
+                let c = j as usize * self.nx + i as usize;
+                for &q in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
+                    if points[q as usize].dist(p) <= r {
+                        out.push(q);
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+
+    /// The `k` points nearest to `p` (by Euclidean distance, ties by index),
+    /// excluding `skip`.
+    pub fn nearest(&self, points: &[Point], p: Point, k: usize, skip: Option<usize>) -> Vec<u32> {
+        let (ci, cj) = self.cell_of(p);
+        let mut found: Vec<(f64, u32)> = Vec::new();
+        let mut ring = 0usize;
+        loop {
+            let (i0, i1) = (ci.saturating_sub(ring), (ci + ring).min(self.nx - 1));
+            let (j0, j1) = (cj.saturating_sub(ring), (cj + ring).min(self.ny - 1));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    // Only the ring's border cells are new.
+                    if ring > 0 && i != i0 && i != i1 && j != j0 && j != j1 {
+                        continue;
+                    }
+                    let c = j * self.nx + i;
+                    for &q in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
+                        if Some(q as usize) != skip {
+                            found.push((points[q as usize].dist(p), q));
+                        }
+                    }
+                }
+            }
+            // Clamped rings repeat cells already seen: keep each point once.
+            found.sort_by_key(|e| e.1);
+            found.dedup_by_key(|e| e.1);
+            found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            // Every point within `ring * cell` of p has been seen.
+            let covered = ring as f64 * self.cell;
+            let all = i0 == 0 && j0 == 0 && i1 == self.nx - 1 && j1 == self.ny - 1;
+            if all || (found.len() >= k && found[k - 1].0 <= covered) {
+                found.truncate(k);
+                return found.into_iter().map(|(_, q)| q).collect();
+            }
+            ring += 1;
+        }
+    }
+}
+
+impl<'w> Costs<'w> {
+    /// Measures the candidate pairs of `world` in parallel: for each
+    /// sensor its [`NEIGHBOURS`] nearest sensors, and the depots within
+    /// reach of it (half a full sortie plus the read range).
+    pub fn new(world: &'w World) -> Costs<'w> {
+        let corners = Corners::new(world);
+        let points: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
+        let access: Vec<Access> = points.par_iter().map(|&p| corners.access(p)).collect();
+        let m = Measure { world, corners, points, access };
+        let grid = PointGrid::new(&m.points);
+        let near: Vec<Vec<(u32, f64)>> = (0..m.points.len())
+            .into_par_iter()
+            .map(|i| {
+                let mut row: Vec<(u32, f64)> = grid
+                    .nearest(&m.points, m.points[i], NEIGHBOURS, Some(i))
+                    .into_iter()
+                    .map(|j| (j, m.measure(i, j as usize, true)))
+                    .filter(|(_, d)| d.is_finite())
+                    .collect();
+                row.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+                row
+            })
+            .collect();
+        let mut cache = FxHashMap::default();
+        for (i, row) in near.iter().enumerate() {
+            for &(j, d) in row {
+                cache.insert(key(i, j as usize), d);
+            }
+        }
+        let depots = m.depot_distances(&grid);
+        Costs { world, m, near, depots, cache: RefCell::new(cache) }
+    }
+
+    /// The world the costs are for.
+    pub fn world(&self) -> &World {
+        self.world
+    }
+
+    /// Number of sensors.
+    pub fn len(&self) -> usize {
+        self.m.points.len()
+    }
+
+    /// True without sensors.
+    pub fn is_empty(&self) -> bool {
+        self.m.points.is_empty()
+    }
+
+    /// The distance between sensors `i` and `j` (cached; infinite when no
+    /// path was found).
+    pub fn dist(&self, i: usize, j: usize) -> f64 {
+        if i == j {
+            return 0.0;
+        }
+        if let Some(&d) = self.cache.borrow().get(&key(i, j)) {
+            return d;
+        }
+        let d = self.m.measure(i, j, false);
+        self.cache.borrow_mut().insert(key(i, j), d);
+        d
+    }
+
+    /// Candidate neighbours of sensor `i` with their distances.
+    pub fn near(&self, i: usize) -> &[(u32, f64)] {
+        &self.near[i]
+    }
+
+    /// Depots that can serve sensor `i`, nearest first, with distances.
+    pub fn depots_of(&self, i: usize) -> &[(u32, f64)] {
+        &self.depots[i]
+    }
+
+    /// The distance from depot `d` to sensor `i`, if `d` can serve it.
+    pub fn depot_dist(&self, d: usize, i: usize) -> Option<f64> {
+        self.depots[i].iter().find(|&&(k, _)| k as usize == d).map(|&(_, x)| x)
+    }
+
+    /// Estimated moves between reading `i` and reading `j`.
+    pub fn leg(&self, i: usize, j: usize) -> f64 {
+        let r = self.world.rules();
+        ((self.dist(i, j) - LEG_DISCOUNT * r.read_range()) / r.move_length()).max(1.0)
+    }
+
+    /// Estimated moves from depot `d` to reading `i` (infinite if `d`
+    /// cannot serve `i`).
+    pub fn out(&self, d: usize, i: usize) -> f64 {
+        let r = self.world.rules();
+        self.depot_dist(d, i).map_or(f64::INFINITY, |x| {
+            ((x - END_DISCOUNT * r.read_range()) / r.move_length()).max(1.0)
+        })
+    }
+
+    /// Estimated moves from reading `i` back to depot `d`.
+    pub fn ret(&self, i: usize, d: usize) -> f64 {
+        let r = self.world.rules();
+        self.depot_dist(d, i)
+            .map_or(f64::INFINITY, |x| ((x - r.return_range()) / r.move_length()).max(0.0))
+    }
+
+    /// Pairs measured so far (for reports).
+    pub fn cached_pairs(&self) -> usize {
+        self.cache.borrow().len()
+    }
+}
+
+impl Measure<'_> {
+    /// For each depot, the distance to every sensor within reach; then
+    /// transposed to per-sensor lists.
+    fn depot_distances(&self, grid: &PointGrid) -> Vec<Vec<(u32, f64)>> {
+        let world = self.world;
+        let rules = world.rules();
+        let reach = rules.max_reach() + rules.read_range();
+        let per_depot: Vec<Vec<(u32, f64)>> = world
+            .depots()
+            .par_iter()
+            .map(|d| {
+                let p = d.position;
+                let a = self.corners.access(p);
+                // Candidates: sensors within the reach as the crow flies.
+                let cand: Vec<u32> = grid.within(&self.points, p, reach);
+                let mut field: Option<FxHashMap<u32, f64>> = None;
+                let mut out = Vec::new();
+                for s in cand {
+                    let b = &self.access[s as usize];
+                    let dist = if self.corners.clear(p, b.at) {
+                        p.dist(b.at) + b.extra
+                    } else {
+                        let f = field.get_or_insert_with(|| self.corners.field(&a, reach));
+                        b.sees
+                            .iter()
+                            .filter_map(|&(c, l)| f.get(&c).map(|g| g + l))
+                            .fold(f64::INFINITY, f64::min)
+                            + b.extra
+                    };
+                    if dist <= reach {
+                        out.push((s, dist));
+                    }
+                }
+                out
+            })
+            .collect();
+        let mut per_sensor: Vec<Vec<(u32, f64)>> = vec![Vec::new(); self.points.len()];
+        for (d, list) in per_depot.iter().enumerate() {
+            for &(s, dist) in list {
+                per_sensor[s as usize].push((d as u32, dist));
+            }
+        }
+        for l in &mut per_sensor {
+            l.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        }
+        per_sensor
+    }
+
+    /// The distance between sensors `i` and `j`, computed (not cached).
+    ///
+    /// A candidate pair (`thorough`) is searched for paths up to three
+    /// times the straight distance plus twenty moves; any other pair only
+    /// up to one and a half times plus four moves, and a longer way counts
+    /// as twice the straight distance: such pairs are priced by the search
+    /// far more often than they end up next to each other.
+    fn measure(&self, i: usize, j: usize, thorough: bool) -> f64 {
+        let (a, b) = (&self.access[i], &self.access[j]);
+        let straight = self.points[i].dist(self.points[j]);
+        let l = self.world.rules().move_length();
+        if thorough {
+            let limit = 3.0 * straight + 20.0 * l;
+            self.corners.distance(a, b, limit).unwrap_or(f64::INFINITY)
+        } else {
+            let limit = 1.5 * straight + 4.0 * l;
+            self.corners.distance(a, b, limit).unwrap_or(2.0 * straight)
+        }
+    }
+}
+
+fn key(i: usize, j: usize) -> (u32, u32) {
+    if i < j {
+        (i as u32, j as u32)
+    } else {
+        (j as u32, i as u32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_neighbours_match_a_brute_force_search() {
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let points: Vec<Point> =
+            (0..500).map(|_| Point::new(next() * 0.03, next() * 0.01)).collect();
+        let grid = PointGrid::new(&points);
+        for i in (0..500).step_by(37) {
+            let got = grid.nearest(&points, points[i], 12, Some(i));
+            let mut all: Vec<(f64, u32)> = (0..500u32)
+                .filter(|&j| j as usize != i)
+                .map(|j| (points[j as usize].dist(points[i]), j))
+                .collect();
+            all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let want: Vec<u32> = all.iter().take(12).map(|e| e.1).collect();
+            assert_eq!(got, want, "point {i}");
+            let r = 0.004;
+            let w = grid.within(&points, points[i], r);
+            let bf: Vec<u32> =
+                (0..500u32).filter(|&j| points[j as usize].dist(points[i]) <= r).collect();
+            assert_eq!(w, bf);
+        }
+    }
+}

@@ -1,0 +1,556 @@
+//! Fleet planning: a whole day of sorties over a world with depots. Each
+//! sortie takes off from a depot, reads some sensors and lands back at the
+//! same depot within the move limit; every sensor is read at most once;
+//! total moves are as few as we can make them.
+//!
+//! The pipeline, all pure computation (no I/O, no clocks that change
+//! results, randomness only from the seed):
+//! 1. sensors that no legal sortie can read, provably (inside a zone,
+//!    outside the area, beyond half a sortie from every depot), are set
+//!    aside as unreachable;
+//! 2. `costs`: obstacle-aware move estimates on candidate pairs (a local
+//!    visibility graph of the zones' `corners`, nearest neighbours on a
+//!    grid, on-demand pairs cached);
+//! 3. `routes`: which sensors each sortie reads and in which order — our
+//!    own savings construction and granular local search with seeded
+//!    ruin-and-recreate, under a cap on each route's estimate;
+//! 4. every route is flown with the single-flight planner
+//!    ([`crate::plan::plan_complete`], reads on the way, return as part of
+//!    the search) in a world clipped to the route's neighbourhood, in
+//!    parallel; the flown moves are the judge: a route that does not fit in
+//!    the move limit gives up sensors to other routes (repair), and every
+//!    route's cap is recalibrated from its flight; this repeats until all
+//!    fit;
+//! 5. a sensor that was in no route, or that no route could keep, gets a
+//!    sortie of its own with the full single-flight planner (its fallback
+//!    finds ways the estimates miss) or is reported unreachable;
+//! 6. `bound`: a proven lower bound on the total.
+//!
+//! Every sortie is rebuilt step by step in the full world with
+//! [`FlightBuilder`], so a [`FleetPlan`] holds only legal sorties.
+
+pub mod bound;
+pub mod corners;
+pub mod costs;
+pub mod routes;
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::flight::{Flight, FlightBuilder};
+use crate::geometry::{Point, Rect};
+use crate::plan::{self, Effort, PlanConfig};
+use crate::world::World;
+use costs::Costs;
+use routes::{Route, Solver};
+
+/// Fleet planner settings.
+#[derive(Clone, Copy, Debug)]
+pub struct FleetConfig {
+    /// Seed for every random choice.
+    pub seed: u64,
+    /// How hard to try.
+    pub effort: Effort,
+}
+
+/// The knobs behind an effort.
+#[derive(Clone, Copy, Debug)]
+struct Knobs {
+    /// Ruin-and-recreate rounds per routed sensor.
+    rounds_per_sensor: f64,
+    /// Mean sensors removed per round.
+    removed: usize,
+    /// The route cap, as a share of the move limit, before calibration.
+    cap_share: f64,
+    /// Search-and-fly passes after the first flights calibrated the caps.
+    passes: usize,
+    /// Effort of every sortie's flight.
+    flight: Effort,
+}
+
+impl Knobs {
+    fn of(effort: Effort) -> Knobs {
+        match effort {
+            Effort::Fast => Knobs {
+                rounds_per_sensor: 20.0,
+                removed: 10,
+                cap_share: 0.95,
+                passes: 0,
+                flight: Effort::Fast,
+            },
+            Effort::Default => Knobs {
+                rounds_per_sensor: 200.0,
+                removed: 10,
+                cap_share: 0.95,
+                passes: 1,
+                flight: Effort::Default,
+            },
+            Effort::Max => Knobs {
+                rounds_per_sensor: 1000.0,
+                removed: 10,
+                cap_share: 0.95,
+                passes: 3,
+                flight: Effort::Max,
+            },
+        }
+    }
+}
+
+/// One sortie: a depot and a legal flight from it (sensor indices are the
+/// world's).
+#[derive(Clone, Debug)]
+pub struct Sortie {
+    /// Index of the depot in the world.
+    pub depot: usize,
+    /// The flight, legal in the world by construction.
+    pub flight: Flight,
+}
+
+/// Figures about how a plan was made, for reports and benchmarks.
+#[derive(Clone, Debug, Default)]
+pub struct FleetStats {
+    /// Seconds measuring costs.
+    pub costs_seconds: f64,
+    /// Seconds assigning sensors to routes.
+    pub routing_seconds: f64,
+    /// Seconds flying sorties (all rounds).
+    pub flying_seconds: f64,
+    /// Seconds proving the lower bound.
+    pub bound_seconds: f64,
+    /// The routes' estimated total after routing (estimated moves).
+    pub estimated_total: f64,
+    /// Sortie flights planned in all (repairs included).
+    pub flights_planned: usize,
+    /// Flown-then-repaired rounds.
+    pub repair_rounds: usize,
+    /// Sensors moved out of a route that did not fit.
+    pub sensors_moved: usize,
+    /// Pairs whose distance was measured.
+    pub pairs_measured: usize,
+}
+
+/// A planned day.
+#[derive(Clone, Debug)]
+pub struct FleetPlan {
+    /// The sorties, in the order they are numbered (1, 2, ...).
+    pub sorties: Vec<Sortie>,
+    /// Sensors no sortie reads, with the reason.
+    pub unreachable: Vec<(usize, String)>,
+    /// No legal plan reading every reachable sensor has fewer moves in all.
+    pub lower_bound: Option<usize>,
+    /// How it was made.
+    pub stats: FleetStats,
+}
+
+impl FleetPlan {
+    /// Total moves of all sorties.
+    pub fn total_moves(&self) -> usize {
+        self.sorties.iter().map(|s| s.flight.moves().len()).sum()
+    }
+
+    /// Was sensor `i` read by some sortie?
+    pub fn was_read(&self, i: usize) -> bool {
+        self.sorties.iter().any(|s| s.flight.was_read(i))
+    }
+}
+
+/// Why no plan could be made.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FleetError {
+    /// The world has no depot.
+    #[error("the world has no depot")]
+    NoDepot,
+    /// A planned step was refused by the flight model (a bug).
+    #[error("internal error: a planned sortie step was refused: {0}")]
+    Internal(String),
+}
+
+/// The referee's proof that a sensor cannot be read, if it has one: inside
+/// or on a zone, not strictly inside the area, or at least half a full
+/// sortie (with the referee's tolerances) plus the read range from every
+/// depot.
+pub fn provably_unreachable(world: &World, i: usize) -> Option<String> {
+    let p = world.sensors()[i].position;
+    if let Some(k) =
+        world.zones_near(p, p).into_iter().find(|&k| world.zones()[k].polygon.contains_closed(p))
+    {
+        return Some(format!("it is inside the no-fly zone {}", world.zones()[k].name));
+    }
+    if !world.area().contains_strictly(p) {
+        return Some("it is not strictly inside the area".into());
+    }
+    let r = world.rules();
+    // validate_fleet.py's bound: moves may be longer by the endpoint and
+    // continuity tolerances (1e-9 scaled, and 1e-12).
+    let tol = 1e-9 * r.move_length() / crate::world::MOVE_LENGTH;
+    let step = r.move_length() + 2.0 * tol + 2.0 * 1e-12;
+    let bound = (r.max_moves() as f64 * step + r.return_range()) / 2.0 + r.read_range();
+    // A hair of margin keeps float rounding on the referee's side.
+    let far = world.depots().iter().all(|d| d.position.dist(p) > bound * (1.0 + 1e-9));
+    far.then(|| format!("it is farther than {bound:.9} from every depot"))
+}
+
+/// The box a route's flight is planned in: the route's sensors and depot
+/// with a margin of ten moves or a sixth of the route's extent; `None` when
+/// that covers the whole area (then nothing is clipped, and a one-sortie
+/// day is planned exactly like a single flight).
+fn clip_box(world: &World, sensors: &[usize], depot: Point, widen: f64) -> Option<Rect> {
+    let pts = sensors.iter().map(|&i| world.sensors()[i].position).chain([depot]);
+    let b = Rect::around(pts)?;
+    let margin = (10.0 * world.rules().move_length()).max(b.width().max(b.height()) / 6.0) * widen;
+    let clip = b.expanded(margin);
+    if clip.covers(&world.area().bbox()) {
+        None
+    } else {
+        Some(clip)
+    }
+}
+
+/// How a route's flight came out.
+enum Flown {
+    /// Read every sensor and returned within the move limit.
+    Fits(Flight),
+    /// Only with this many moves (over the limit).
+    Over(usize),
+    /// Not at all (a sensor the move-level search cannot reach in the box).
+    Fails,
+}
+
+/// Flies one route (its sensors in world order, so a one-route campus
+/// day is exactly the single flight) and rebuilds the flight in the full
+/// world.
+fn fly_route(world: &World, route: &Route, cfg: &PlanConfig) -> Result<Flown, FleetError> {
+    let depot = world.depots()[route.depot].position;
+    let mut sensors: Vec<usize> = route.seq.iter().map(|&s| s as usize).collect();
+    sensors.sort_unstable();
+    let limit = world.rules().max_moves();
+    for widen in [1.0, 2.5] {
+        let clip = clip_box(world, &sensors, depot, widen);
+        let sub = world.restricted(&sensors, clip);
+        let planned = plan::plan_complete(&sub, depot, cfg)
+            .map_err(|e| FleetError::Internal(e.to_string()))?;
+        if let Some(f) = planned {
+            return rebuild(world, depot, &f, &sensors).map(Flown::Fits);
+        }
+        // Over the limit? Fly it again with room to spare to see by how much.
+        let roomy = sub.with_max_moves(3 * limit);
+        let fast = PlanConfig { effort: Effort::Fast, ..*cfg };
+        if let Some(f) = plan::plan_complete(&roomy, depot, &fast)
+            .map_err(|e| FleetError::Internal(e.to_string()))?
+        {
+            return Ok(Flown::Over(f.moves().len().max(limit + 1)));
+        }
+        if clip.is_none() {
+            break;
+        }
+    }
+    Ok(Flown::Fails)
+}
+
+/// The flight `f` of a restricted world (sensor `k` there is `sensors[k]`
+/// here) rebuilt step by step in `world`.
+fn rebuild(
+    world: &World,
+    depot: Point,
+    f: &Flight,
+    sensors: &[usize],
+) -> Result<Flight, FleetError> {
+    let mut b =
+        FlightBuilder::new(world, depot).map_err(|e| FleetError::Internal(e.to_string()))?;
+    for m in f.moves() {
+        b.step(m.heading, m.read.map(|k| sensors[k]))
+            .map_err(|e| FleetError::Internal(e.to_string()))?;
+    }
+    Ok(b.finish())
+}
+
+/// Flies every route slot of `solver` that has no flight in `flown` yet,
+/// in parallel, and repairs until every route fits: a route over the move
+/// limit gets a cap from its own flight and gives up its most expensive
+/// sensors to other routes (which must then be flown again). Every flight
+/// also calibrates its route's cap: its estimate times limit over moves.
+/// Sensors no route can take are returned.
+fn fly_until_fit(
+    world: &World,
+    solver: &mut Solver,
+    flown: &mut Vec<Option<Flight>>,
+    cfg: &PlanConfig,
+    stats: &mut FleetStats,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<usize>, FleetError> {
+    let limit = world.rules().max_moves() as f64;
+    let mut dropped = Vec::new();
+    let counter = std::sync::atomic::AtomicUsize::new(0);
+    loop {
+        flown.resize(solver.slots(), None);
+        let jobs: Vec<(usize, Route)> = (0..solver.slots())
+            .filter(|&k| flown[k].is_none())
+            .map(|k| (k, solver.route_at(k)))
+            .filter(|(_, r)| !r.seq.is_empty())
+            .collect();
+        if jobs.is_empty() {
+            return Ok(dropped);
+        }
+        let done_before = flown.iter().filter(|f| f.is_some()).count();
+        let total = done_before + jobs.len();
+        let results: Vec<(usize, Result<Flown, FleetError>)> = jobs
+            .par_iter()
+            .map(|(k, route)| {
+                let r = fly_route(world, route, cfg);
+                let c = counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                progress((done_before + c).min(total), total);
+                (*k, r)
+            })
+            .collect();
+        stats.flights_planned += results.len();
+        stats.repair_rounds += 1;
+        let mut pending: Vec<usize> = Vec::new();
+        for (k, r) in results {
+            let est = solver.cost_at(k);
+            let over = match r? {
+                Flown::Fits(f) => {
+                    let moves = f.moves().len().max(1) as f64;
+                    solver.set_cap(k, est * limit / moves);
+                    flown[k] = Some(f);
+                    continue;
+                }
+                Flown::Over(m) => m as f64,
+                Flown::Fails => 1.3 * limit,
+            };
+            // Shrink the route until its estimate fits its own calibrated
+            // cap, taking the sensors out whose removal saves most.
+            let new_cap = est * limit / over * 0.99;
+            solver.set_cap(k, new_cap);
+            loop {
+                let route = solver.route_at(k);
+                if route.seq.len() <= 1 || solver.cost_at(k) <= new_cap {
+                    if route.seq.len() == 1 && solver.cost_at(k) > new_cap {
+                        // One sensor that cannot be flown: a loner.
+                        solver.remove(route.seq[0] as usize);
+                        dropped.push(route.seq[0] as usize);
+                    }
+                    break;
+                }
+                let worst = route
+                    .seq
+                    .iter()
+                    .map(|&s| (s as usize, solver.removal_gain(s as usize)))
+                    .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))
+                    .map(|(s, _)| s)
+                    .expect("a route with sensors");
+                solver.remove(worst);
+                pending.push(worst);
+            }
+        }
+        stats.sensors_moved += pending.len();
+        pending.sort_unstable();
+        for s in pending {
+            match solver.insert_cheapest(s) {
+                Some(k) => {
+                    if k < flown.len() {
+                        flown[k] = None;
+                    }
+                }
+                None => dropped.push(s),
+            }
+        }
+    }
+}
+
+/// Plans the day for `world`. `progress(done, total)` is called as sortie
+/// flights finish (from worker threads).
+pub fn plan_fleet(
+    world: &World,
+    cfg: &FleetConfig,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<FleetPlan, FleetError> {
+    plan_fleet_with(world, cfg, None, progress)
+}
+
+/// [`plan_fleet`], or, with `given` routes (another solver's assignment,
+/// for comparisons), those routes flown and repaired exactly as ours are,
+/// without our own search. Sensors the given routes leave out get a
+/// sortie of their own or are reported unreachable.
+pub fn plan_fleet_with(
+    world: &World,
+    cfg: &FleetConfig,
+    given: Option<&[Route]>,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<FleetPlan, FleetError> {
+    if world.depots().is_empty() {
+        return Err(FleetError::NoDepot);
+    }
+    let knobs = Knobs::of(cfg.effort);
+    let flight_cfg = PlanConfig { seed: cfg.seed, effort: knobs.flight };
+    let limit = world.rules().max_moves();
+    let n = world.sensors().len();
+    let mut stats = FleetStats::default();
+    let mut unreachable: Vec<(usize, String)> = Vec::new();
+    let mut candidates: Vec<usize> = Vec::new();
+    for i in 0..n {
+        match provably_unreachable(world, i) {
+            Some(reason) => unreachable.push((i, reason)),
+            None => candidates.push(i),
+        }
+    }
+
+    let t = Instant::now();
+    let costs = Costs::new(world);
+    stats.costs_seconds = t.elapsed().as_secs_f64();
+    // Sensors no depot reaches by the estimates get a sortie of their own
+    // later, with the full single-flight planner.
+    let (routable, loners): (Vec<usize>, Vec<usize>) =
+        candidates.iter().partition(|&&i| !costs.depots_of(i).is_empty());
+
+    let t = Instant::now();
+    let cap = knobs.cap_share * limit as f64;
+    let mut solver = Solver::new(&costs, &routable, cap, cfg.seed);
+    let rounds = (knobs.rounds_per_sensor * routable.len() as f64) as usize;
+    let mut loners = loners;
+    let passes = match given {
+        None => {
+            solver.construct(&routable);
+            solver.local_search(&routable);
+            solver.iterate(rounds, knobs.removed);
+            solver.local_search(&routable);
+            knobs.passes
+        }
+        Some(routes) => {
+            // Keep what the routes may hold: routable sensors, once each,
+            // from a depot that serves them.
+            let mut taken = vec![false; n];
+            let mut kept: Vec<Route> = Vec::new();
+            for r in routes {
+                let seq: Vec<u32> = r
+                    .seq
+                    .iter()
+                    .copied()
+                    .filter(|&s| {
+                        let s = s as usize;
+                        let ok = s < n
+                            && !taken[s]
+                            && costs.depot_dist(r.depot, s).is_some()
+                            && routable.contains(&s);
+                        if ok {
+                            taken[s] = true;
+                        }
+                        ok
+                    })
+                    .collect();
+                if !seq.is_empty() && r.depot < world.depots().len() {
+                    kept.push(Route { depot: r.depot, seq });
+                }
+            }
+            solver.set_routes(&kept);
+            loners.extend(routable.iter().copied().filter(|&s| !taken[s]));
+            0
+        }
+    };
+    stats.routing_seconds = t.elapsed().as_secs_f64();
+    stats.estimated_total = solver.total();
+
+    // Fly, judge, repair, until every route fits; then, with every route's
+    // cap calibrated by its flight, search again and keep what flies
+    // shorter.
+    let t = Instant::now();
+    let mut flown: Vec<Option<Flight>> = Vec::new();
+    let dropped = fly_until_fit(world, &mut solver, &mut flown, &flight_cfg, &mut stats, progress)?;
+    let flown_total = |flown: &[Option<Flight>]| -> usize {
+        flown.iter().flatten().map(|f| f.moves().len()).sum()
+    };
+    for pass in 0..passes {
+        let before = solver.snapshot();
+        let flown_before = flown.clone();
+        let total_before = flown_total(&flown);
+        let t2 = Instant::now();
+        solver.reseed(cfg.seed ^ (pass as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        solver.iterate(rounds / 2, knobs.removed);
+        solver.local_search(&routable);
+        stats.routing_seconds += t2.elapsed().as_secs_f64();
+        // Routes that changed must be flown again.
+        let mut trial: Vec<Option<Flight>> = (0..solver.slots())
+            .map(|k| {
+                let same = before.route(k).is_some_and(|r| r == solver.route_at(k));
+                if same {
+                    flown.get(k).cloned().flatten()
+                } else {
+                    None
+                }
+            })
+            .collect();
+        let more =
+            fly_until_fit(world, &mut solver, &mut trial, &flight_cfg, &mut stats, progress)?;
+        if more.is_empty() && flown_total(&trial) < total_before {
+            flown = trial;
+        } else {
+            solver.restore(&before);
+            flown = flown_before;
+        }
+    }
+    stats.flying_seconds = t.elapsed().as_secs_f64();
+
+    let mut sorties: Vec<Sortie> = (0..solver.slots())
+        .filter_map(|k| {
+            let f = flown.get(k).cloned().flatten()?;
+            Some(Sortie { depot: solver.route_at(k).depot, flight: f })
+        })
+        .collect();
+
+    // Loners: a sortie of their own with the full planner, from the
+    // nearest depots, or unreachable.
+    loners.extend(dropped);
+    loners.sort_unstable();
+    loners.dedup();
+    let loner_sorties: Vec<(usize, Option<Sortie>)> =
+        loners.par_iter().map(|&i| (i, fly_alone(world, i, &flight_cfg))).collect();
+    for (i, s) in loner_sorties {
+        match s {
+            Some(s) => sorties.push(s),
+            None => unreachable.push((
+                i,
+                "no sortie from any depot reaches a position within read range of it".into(),
+            )),
+        }
+    }
+    unreachable.sort_by_key(|u| u.0);
+    // Number sorties by depot, then by their first read.
+    sorties.sort_by_key(|s| {
+        let first = s.flight.moves().iter().find_map(|m| m.read).unwrap_or(usize::MAX);
+        (s.depot, first)
+    });
+
+    let t = Instant::now();
+    let read: Vec<usize> =
+        (0..n).filter(|&i| sorties.iter().any(|s| s.flight.was_read(i))).collect();
+    let lower_bound = Some(bound::lower_bound(world, &costs, &read));
+    stats.bound_seconds = t.elapsed().as_secs_f64();
+    stats.pairs_measured = costs.cached_pairs();
+    Ok(FleetPlan { sorties, unreachable, lower_bound, stats })
+}
+
+/// A sortie for sensor `i` alone, from the nearest depots (up to three),
+/// with the full single-flight planner (breadth-first fallback included).
+fn fly_alone(world: &World, i: usize, cfg: &PlanConfig) -> Option<Sortie> {
+    let p = world.sensors()[i].position;
+    let mut depots: Vec<(f64, usize)> =
+        world.depots().iter().enumerate().map(|(k, d)| (d.position.dist(p), k)).collect();
+    depots.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let reach = world.rules().max_reach() + world.rules().read_range();
+    for &(d, k) in depots.iter().take(3) {
+        if d > reach {
+            break;
+        }
+        let depot = world.depots()[k].position;
+        let clip = Rect::around([depot, p])?.expanded(world.rules().max_reach() / 2.0);
+        let clip = (!clip.covers(&world.area().bbox())).then_some(clip);
+        let sub = world.restricted(&[i], clip);
+        let Ok(planned) = plan::plan(&sub, depot, cfg) else { continue };
+        if planned.flight.was_read(0) && planned.flight.returned() {
+            if let Ok(f) = rebuild(world, depot, &planned.flight, &[i]) {
+                return Some(Sortie { depot: k, flight: f });
+            }
+        }
+    }
+    None
+}
