@@ -1,6 +1,7 @@
 //! Exact arithmetic on the written doubles.
 
 use num_bigint::{BigInt, Sign};
+use num_rational::BigRational;
 
 use crate::geometry::Point;
 
@@ -53,15 +54,23 @@ impl Dyadic {
         dx.mul(&dx).add(&dy.mul(&dy))
     }
 
-    /// Is this strictly less than `num/den` (both positive)?
-    pub(super) fn lt_fraction(&self, (num, den): (u64, u64)) -> bool {
-        // m·2^e < num/den  ⇔  m·den·2^e < num.
-        let lhs = &self.m * BigInt::from(den);
-        let rhs = BigInt::from(num);
+    /// Is this strictly less than the rational `r`?
+    pub(super) fn lt(&self, r: &BigRational) -> bool {
+        // m·2^e < n/d with d > 0  ⇔  m·d·2^e < n.
+        let lhs = &self.m * r.denom();
         if self.e >= 0 {
-            (lhs << self.e as u64) < rhs
+            (lhs << self.e as u64) < *r.numer()
         } else {
-            lhs < (rhs << self.e.unsigned_abs())
+            lhs < (r.numer() << self.e.unsigned_abs())
+        }
+    }
+
+    /// The same number as a rational.
+    pub(super) fn to_ratio(&self) -> BigRational {
+        if self.e >= 0 {
+            BigRational::from_integer(&self.m << self.e as u64)
+        } else {
+            BigRational::new(self.m.clone(), BigInt::from(1) << self.e.unsigned_abs())
         }
     }
 
@@ -102,4 +111,34 @@ fn pow2(k: i64) -> f64 {
     } else {
         f64::from_bits(1 << (k + 1074))
     }
+}
+
+/// The exact value of a decimal written in the JSON number grammar
+/// (`-?digits[.digits][(e|E)[+-]digits]`), as a world file's rules are:
+/// `"0.0002"` is 1/5000 exactly, not the double nearest to it. `None` for
+/// text that is not such a number, or whose exponent is absurdly large.
+pub(super) fn decimal(text: &str) -> Option<BigRational> {
+    let (negative, rest) = match text.strip_prefix('-') {
+        Some(rest) => (true, rest),
+        None => (false, text),
+    };
+    let (mantissa, exponent) = match rest.find(['e', 'E']) {
+        Some(k) => (&rest[..k], rest[k + 1..].parse::<i64>().ok()?),
+        None => (rest, 0),
+    };
+    let (int, frac) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+    let digits_only = |s: &str| s.bytes().all(|b| b.is_ascii_digit());
+    if int.is_empty() || !digits_only(int) || !digits_only(frac) || mantissa.ends_with('.') {
+        return None;
+    }
+    let scale = exponent.checked_sub(i64::try_from(frac.len()).ok()?)?;
+    if scale.unsigned_abs() > 100_000 {
+        return None;
+    }
+    let mut n: BigInt = format!("{int}{frac}").parse().ok()?;
+    if negative {
+        n = -n;
+    }
+    let power = BigInt::from(10).pow(u32::try_from(scale.unsigned_abs()).ok()?);
+    Some(if scale >= 0 { BigRational::from_integer(n * power) } else { BigRational::new(n, power) })
 }

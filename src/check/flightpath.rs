@@ -1,13 +1,57 @@
-//! The flightpath file: the strict line grammar and every rule of a line.
+//! Move logs (a flightpath file, or a sortie file of a plan): the strict
+//! line grammar and every rule of a line, for one flight (`validate.py`)
+//! or one sortie of a plan (`validate_fleet.py`). The two referees differ
+//! in a few places, each marked by a [`Regime`] match below: how the start
+//! is judged, the end-point tolerance, confinement of a move in a concave
+//! area, reads before the first move, and where repeated reads go.
 
 use num_bigint::BigInt;
 
-use super::{
-    Context, Dyadic, FileKind, Issue, Outcome, Report, BORDERLINE, ENDPOINT_TOL, POSITION_TOL,
-    READ_RANGE2,
-};
-use crate::geometry::{segments_intersect, Point};
-use crate::world::{MAX_MOVES, MOVE_LENGTH, READ_RANGE};
+use super::{Context, Dyadic, FileKind, Issue, BORDERLINE, POSITION_TOL};
+use crate::geometry::{segments_intersect, Area, Point};
+
+/// Which referee's rules a move log is read by.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Regime {
+    /// `validate.py`: one flight from a given start (line 1 must start
+    /// within 1e-12 of it).
+    Flight {
+        /// The start, x = longitude.
+        start: Point,
+    },
+    /// `validate_fleet.py`: one sortie of a plan, whose first move starts
+    /// exactly at a depot.
+    Sortie {
+        /// The depot `plan.json` names for this sortie, if it names one.
+        plan_depot: Option<usize>,
+    },
+}
+
+/// What a move log says, for the checks that follow it (the map, the
+/// return, reads across sorties).
+#[derive(Debug)]
+pub(super) struct Outcome {
+    /// Non-blank lines.
+    pub moves: usize,
+    /// The start (a flight's first line's start, a sortie's depot), then
+    /// every end point; `None` where a line is unreadable. Empty for a
+    /// sortie file with no moves.
+    pub positions: Vec<Option<Point>>,
+    /// A flight: per sensor, the line of its first legal read (repeats are
+    /// `read-twice` warnings). Empty for a sortie.
+    pub visited: Vec<Option<usize>>,
+    /// A sortie: every read that counts, as (sensor, line), repeats
+    /// included (they are judged across the whole plan).
+    pub reads: Vec<(usize, usize)>,
+    /// A sortie: every location named on a well-formed line, known or not.
+    pub named: Vec<String>,
+    /// The last end point, if the last line could be read.
+    pub final_position: Option<Point>,
+    /// A sortie: the depot it flies from (see [`check_lines`]).
+    pub depot: Option<usize>,
+    /// The line of the last move (the last non-blank line).
+    pub last_move_line: Option<usize>,
+}
 
 /// One well-formed line.
 struct Line<'a> {
@@ -19,12 +63,26 @@ struct Line<'a> {
     location: &'a str,
 }
 
-pub(super) fn check_flightpath(
+/// Checks every line of a move log by the rules of `regime`, reporting
+/// into `issues` and `warnings` under `file`.
+///
+/// A sortie's depot is the one its first move starts at exactly (the one
+/// `plan.json` names when several depots share that point); when the
+/// first move starts at no depot, or line 1 is unreadable, it is the depot
+/// `plan.json` names, so that the return and the LineString can still be
+/// judged. A sortie's return is judged here; a flight's by the caller.
+pub(super) fn check_lines(
     text: &str,
-    start: Point,
+    regime: Regime,
     ctx: &Context,
-    report: &mut Report,
+    file: &FileKind,
+    issues: &mut Vec<Issue>,
+    warnings: &mut Vec<Issue>,
 ) -> Outcome {
+    let world = ctx.world;
+    let rules = world.rules();
+    let max_moves = rules.max_moves();
+    let flight = matches!(regime, Regime::Flight { .. });
     let mut lines: Vec<&str> = text.split('\n').collect();
     if lines.last() == Some(&"") {
         lines.pop(); // one optional trailing newline
@@ -32,16 +90,21 @@ pub(super) fn check_flightpath(
     let mut out = Outcome {
         moves: 0,
         positions: Vec::new(),
-        visited: vec![None; ctx.world.sensors().len()],
+        visited: if flight { vec![None; world.sensors().len()] } else { Vec::new() },
+        reads: Vec::new(),
+        named: Vec::new(),
         final_position: None,
+        depot: None,
+        last_move_line: None,
     };
-    let issues = &mut report.violations;
-    let warnings = &mut report.warnings;
     let fail = |issues: &mut Vec<Issue>, line: usize, rule: &'static str, message: String| {
-        issues.push(Issue::new(FileKind::Flightpath, Some(line), rule, message));
+        issues.push(Issue::new(file.clone(), Some(line), rule, message));
     };
     let mut expected_number = Some(BigInt::from(1));
     let mut previous_end: Option<Point> = None;
+    // No line so far has moved (every line, this one included, ends where
+    // it starts): a read now is before the first move.
+    let mut at_start = true;
     for (index, text) in lines.iter().enumerate() {
         let line = index + 1;
         if text.is_empty() {
@@ -49,35 +112,66 @@ pub(super) fn check_flightpath(
             continue;
         }
         out.moves += 1;
-        if out.moves == MAX_MOVES + 1 {
+        out.last_move_line = Some(line);
+        if out.moves == max_moves + 1 {
             fail(
                 issues,
                 line,
                 "too-many-moves",
                 format!(
-                    "more than {MAX_MOVES} moves (this is move line {}; reads from here on are \
+                    "more than {max_moves} moves (this is move line {}; reads from here on are \
                      not counted)",
                     out.moves
                 ),
             );
         }
-        let mv = match parse_line(text) {
-            Ok(mv) => mv,
-            Err(message) => {
-                fail(issues, line, "format", message);
-                if out.moves == 1 {
-                    out.positions.push(None);
+        let parsed = parse_line(text, !flight);
+        if let Err(message) = &parsed {
+            fail(issues, line, "format", message.clone());
+        }
+        if out.moves == 1 {
+            let first = parsed.as_ref().ok().map(|mv| mv.start);
+            let start = match regime {
+                Regime::Flight { .. } => first,
+                Regime::Sortie { plan_depot } => {
+                    let mut depot = None;
+                    if let Some(p) = first {
+                        let candidates = ctx.depots_at(p);
+                        match candidates.first() {
+                            Some(&d) => {
+                                depot = Some(
+                                    plan_depot.filter(|k| candidates.contains(k)).unwrap_or(d),
+                                );
+                            }
+                            None => fail(
+                                issues,
+                                line,
+                                "start",
+                                format!(
+                                    "first move starts at {}, which is not exactly the position \
+                                     of any depot",
+                                    fmt_point(p)
+                                ),
+                            ),
+                        }
+                    }
+                    out.depot = depot.or(plan_depot);
+                    out.depot.map(|d| world.depots()[d].position).or(first)
                 }
+            };
+            out.positions.push(start);
+        }
+        let mv = match parsed {
+            Ok(mv) => mv,
+            Err(_) => {
                 out.positions.push(None);
                 previous_end = None;
                 out.final_position = None;
                 expected_number = None; // re-synchronise on the next readable line
+                at_start = false;
                 continue;
             }
         };
-        if out.moves == 1 {
-            out.positions.push(Some(mv.start));
-        }
 
         // Numbering.
         if let Some(expected) = &expected_number {
@@ -93,32 +187,38 @@ pub(super) fn check_flightpath(
         expected_number = Some(&mv.number + 1u32);
 
         // Where the move starts.
-        if out.moves == 1 {
-            if max_abs_diff(mv.start, start) > POSITION_TOL {
-                fail(
-                    issues,
-                    line,
-                    "start",
-                    format!(
-                        "first move starts at {}, not at the given start {} (lng,lat)",
-                        fmt_point(mv.start),
-                        fmt_point(start)
-                    ),
-                );
+        match regime {
+            Regime::Flight { start } if out.moves == 1 => {
+                if max_abs_diff(mv.start, start) > POSITION_TOL {
+                    fail(
+                        issues,
+                        line,
+                        "start",
+                        format!(
+                            "first move starts at {}, not at the given start {} (lng,lat)",
+                            fmt_point(mv.start),
+                            fmt_point(start)
+                        ),
+                    );
+                }
             }
-        } else if let Some(previous) = previous_end {
-            let off = max_abs_diff(mv.start, previous);
-            if off > POSITION_TOL {
-                fail(
-                    issues,
-                    line,
-                    "continuity",
-                    format!(
-                        "starts at {} but the previous move ended at {} (difference {off:e})",
-                        fmt_point(mv.start),
-                        fmt_point(previous)
-                    ),
-                );
+            _ => {
+                if let Some(previous) = previous_end.filter(|_| out.moves > 1) {
+                    let off = max_abs_diff(mv.start, previous);
+                    if off > POSITION_TOL {
+                        fail(
+                            issues,
+                            line,
+                            "continuity",
+                            format!(
+                                "starts at {} but the previous move ended at {} (difference \
+                                 {off:e})",
+                                fmt_point(mv.start),
+                                fmt_point(previous)
+                            ),
+                        );
+                    }
+                }
             }
         }
 
@@ -133,35 +233,59 @@ pub(super) fn check_flightpath(
         }
         // The integer as the nearest double, like Python's math.radians(int).
         let theta = mv.angle.parse::<f64>().unwrap_or(f64::NAN).to_radians();
-        let expected_end = Point::new(
-            mv.start.x + MOVE_LENGTH * theta.cos(),
-            mv.start.y + MOVE_LENGTH * theta.sin(),
-        );
+        let length = rules.move_length();
+        let expected_end =
+            Point::new(mv.start.x + length * theta.cos(), mv.start.y + length * theta.sin());
         let off = max_abs_diff(mv.end, expected_end);
-        if off > ENDPOINT_TOL {
+        let tolerance = match regime {
+            Regime::Flight { .. } => ctx.flight_tolerance,
+            // validate_fleet.py: scaled, plus a few ulps of the coordinates.
+            Regime::Sortie { .. } => {
+                let scale = mv.start.x.abs().max(mv.start.y.abs()).max(1e-300);
+                ctx.sortie_tolerance + 16.0 * ulp(scale)
+            }
+        };
+        if off > tolerance {
             fail(
                 issues,
                 line,
                 "endpoint",
                 format!(
-                    "end {} is not start + 0.0003*(cos {a}, sin {a}) = {} (off by {off:e})",
+                    "end {} is not start + {}*(cos {a}, sin {a}) = {} (off by {off:e})",
                     fmt_point(mv.end),
+                    ctx.move_length_text(),
                     fmt_point(expected_end),
                     a = mv.angle
                 ),
             );
         }
+        if mv.end != mv.start {
+            at_start = false;
+        }
 
         // Where the drone may be.
-        if !ctx.world.area().contains_strictly(mv.end) {
-            fail(
-                issues,
-                line,
-                "confinement",
-                format!("end {} is not strictly inside the confinement area", fmt_point(mv.end)),
-            );
+        match regime {
+            Regime::Flight { .. } => {
+                if !world.area().contains_strictly(mv.end) {
+                    fail(
+                        issues,
+                        line,
+                        "confinement",
+                        format!(
+                            "end {} is not strictly inside the confinement area",
+                            fmt_point(mv.end)
+                        ),
+                    );
+                }
+            }
+            Regime::Sortie { .. } => {
+                if let Some(problem) = leaves_area(world.area(), mv.start, mv.end) {
+                    fail(issues, line, "confinement", problem);
+                }
+            }
         }
-        for zone in ctx.world.zones() {
+        for z in world.zones_near(mv.start, mv.end) {
+            let zone = &world.zones()[z];
             if zone.polygon.touches_segment(mv.start, mv.end) {
                 let contact = zone
                     .polygon
@@ -184,48 +308,65 @@ pub(super) fn check_flightpath(
 
         // The sensor reading.
         if mv.location != "null" {
+            if !flight {
+                out.named.push(mv.location.to_string());
+            }
             match ctx.index.get(mv.location) {
                 None => fail(
                     issues,
                     line,
                     "w3w",
-                    format!("{:?} is neither null nor one of the day's sensors", mv.location),
+                    if flight {
+                        format!("{:?} is neither null nor one of the day's sensors", mv.location)
+                    } else {
+                        format!("{:?} is neither null nor a sensor of the world", mv.location)
+                    },
+                ),
+                Some(_) if !flight && at_start => fail(
+                    issues,
+                    line,
+                    "read-before-move",
+                    format!("reads {} before the drone has moved", mv.location),
                 ),
                 Some(&i) => {
-                    let sensor = &ctx.world.sensors()[i];
+                    let sensor = &world.sensors()[i];
                     let d2 = Dyadic::dist2(mv.end, sensor.position);
                     let distance = d2.to_f64().sqrt();
-                    if (distance - READ_RANGE).abs() <= BORDERLINE {
+                    let range = ctx.read_range_text();
+                    if (distance - rules.read_range()).abs() <= BORDERLINE {
                         warnings.push(Issue::new(
-                            FileKind::Flightpath,
+                            file.clone(),
                             Some(line),
                             "borderline",
                             format!(
                                 "{} is {distance} from the end point, within {BORDERLINE} of \
-                                 the 0.0002 range",
+                                 the {range} range",
                                 mv.location
                             ),
                         ));
                     }
-                    if !d2.lt_fraction(READ_RANGE2) {
+                    if !d2.lt(&ctx.read_range2) {
                         fail(
                             issues,
                             line,
                             "read-range",
                             format!(
-                                "read {} at distance {distance} (must be < 0.0002)",
+                                "read {} at distance {distance} (must be < {range})",
                                 mv.location
                             ),
                         );
-                    } else if out.moves <= MAX_MOVES {
-                        match out.visited[i] {
-                            Some(first) => warnings.push(Issue::new(
-                                FileKind::Flightpath,
+                    } else if out.moves <= max_moves {
+                        if !flight {
+                            out.reads.push((i, line));
+                        } else if let Some(first) = out.visited[i] {
+                            warnings.push(Issue::new(
+                                file.clone(),
                                 Some(line),
                                 "read-twice",
                                 format!("{} was already read on line {first}", mv.location),
-                            )),
-                            None => out.visited[i] = Some(line),
+                            ));
+                        } else {
+                            out.visited[i] = Some(line);
                         }
                     }
                 }
@@ -236,21 +377,103 @@ pub(super) fn check_flightpath(
         previous_end = Some(mv.end);
         out.final_position = Some(mv.end);
     }
-    if out.moves == 0 {
-        report.violations.push(Issue::new(
-            FileKind::Flightpath,
-            None,
-            "format",
-            "file contains no moves".into(),
-        ));
-        out.positions = vec![Some(start)];
-        out.final_position = Some(start);
+    match regime {
+        Regime::Flight { start } if out.moves == 0 => {
+            issues.push(Issue::new(file.clone(), None, "format", "file contains no moves".into()));
+            out.positions = vec![Some(start)];
+            out.final_position = Some(start);
+        }
+        Regime::Flight { .. } => {}
+        Regime::Sortie { .. } if out.moves == 0 => {
+            issues.push(Issue::new(file.clone(), None, "format", "file contains no moves".into()));
+        }
+        Regime::Sortie { .. } => check_return(ctx, &out, file, issues, warnings),
     }
     out
 }
 
+/// `validate_fleet.py`'s return rule: the last end point strictly within
+/// the return range of the sortie's depot (exactly, on the written doubles).
+fn check_return(
+    ctx: &Context,
+    out: &Outcome,
+    file: &FileKind,
+    issues: &mut Vec<Issue>,
+    warnings: &mut Vec<Issue>,
+) {
+    let (Some(depot), Some(end)) = (out.depot, out.final_position) else {
+        return;
+    };
+    let depot = &ctx.world.depots()[depot];
+    let d2 = Dyadic::dist2(end, depot.position);
+    let distance = d2.to_f64().sqrt();
+    let range = ctx.return_range_text();
+    if (distance - ctx.world.rules().return_range()).abs() <= BORDERLINE {
+        warnings.push(Issue::new(
+            file.clone(),
+            out.last_move_line,
+            "borderline",
+            format!(
+                "final distance {distance} to depot {} is within {BORDERLINE} of the return \
+                 range",
+                depot.name
+            ),
+        ));
+    }
+    if !d2.lt(&ctx.return_range2) {
+        issues.push(Issue::new(
+            file.clone(),
+            out.last_move_line,
+            "return",
+            format!(
+                "ends at {}, {distance} from depot {} (must be < {range})",
+                fmt_point(end),
+                depot.name
+            ),
+        ));
+    }
+}
+
+/// `validate_fleet.py`'s confinement of a move: the closed segment meets no
+/// boundary of the area and its end is strictly inside (the area may be
+/// concave, so two ends inside are not enough). A rectangle is convex and
+/// open, so there the closed segment is inside exactly when both ends are.
+fn leaves_area(area: &Area, from: Point, to: Point) -> Option<String> {
+    let rect_ok =
+        area.rect_part().is_none_or(|r| r.contains_strictly(from) && r.contains_strictly(to));
+    let polygon = area.polygon_part();
+    let met = polygon
+        .filter(|p| p.boundary_meets_segment(from, to))
+        .and_then(|p| p.first_edge_met(from, to));
+    if let Some((k, a, b)) = met {
+        return Some(format!(
+            "move {} -> {} touches or crosses the area boundary: meets area edge {k} {}-{}",
+            fmt_point(from),
+            fmt_point(to),
+            fmt_point(a),
+            fmt_point(b)
+        ));
+    }
+    if !rect_ok || !polygon.is_none_or(|p| p.contains_interior(to)) {
+        return Some(format!("end {} is outside the area", fmt_point(to)));
+    }
+    None
+}
+
+/// The gap from `x` (finite, positive) to the next larger double, as
+/// Python's `math.ulp`.
+fn ulp(x: f64) -> f64 {
+    if x == f64::MAX {
+        x - f64::from_bits(x.to_bits() - 1)
+    } else {
+        f64::from_bits(x.to_bits() + 1) - x
+    }
+}
+
 /// Parses one line strictly: exactly `int,double,double,int,double,double,string`.
-fn parse_line(text: &str) -> Result<Line<'_>, String> {
+/// The string may hold quotes in a sortie file (`validate_fleet.py`), not
+/// in a flight's (`validate.py`).
+fn parse_line(text: &str, quotes: bool) -> Result<Line<'_>, String> {
     let malformed = || format!("not int,double,double,int,double,double,string: {}", excerpt(text));
     // No field may contain a comma (the string excludes them), so a line
     // matches the pattern exactly when it has seven fields that each match.
@@ -262,7 +485,7 @@ fn parse_line(text: &str) -> Result<Line<'_>, String> {
     if !is_json_int(number)
         || !is_json_int(angle)
         || !doubles.iter().all(|d| is_json_double(d))
-        || !is_word(location)
+        || !is_word(location, quotes)
     {
         return Err(malformed());
     }
@@ -339,14 +562,16 @@ pub(super) fn is_json_double(s: &str) -> bool {
     i == b.len()
 }
 
-/// `[^\s,"']+` with Python's `\s`: `str.isspace()`, which also counts
-/// U+001C..U+001F (Rust's `char::is_whitespace` does not).
-pub(super) fn is_word(s: &str) -> bool {
+/// `[^\s,"']+` (or `[^\s,]+` when `quotes` are allowed) with Python's
+/// `\s`: `str.isspace()`, which also counts U+001C..U+001F (Rust's
+/// `char::is_whitespace` does not).
+pub(super) fn is_word(s: &str, quotes: bool) -> bool {
     !s.is_empty()
         && s.chars().all(|c| {
             !(c.is_whitespace()
                 || ('\u{1c}'..='\u{1f}').contains(&c)
-                || matches!(c, ',' | '"' | '\''))
+                || c == ','
+                || (!quotes && matches!(c, '"' | '\'')))
         })
 }
 

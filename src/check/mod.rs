@@ -1,91 +1,137 @@
-//! The independent referee: parses the two output files (the move log and
-//! the GeoJSON map) from text and checks them against a [`World`] and the
-//! start position, by every rule of the spec, with the rule ids and the
-//! decisions of `../shared/tools/validate.py`.
+//! The independent referee of output files, for one flight and for a fleet
+//! plan:
+//! - [`check_files`]: a flight's two files (the move log and the GeoJSON
+//!   map) against a [`World`] and the start position, with the rule ids and
+//!   the decisions of `../shared/tools/validate.py`;
+//! - [`check_plan`]: a plan directory (`sortie-K.txt`, `readings.geojson`,
+//!   `plan.json`, see `FLEET.md`) against a fleet world, with those of
+//!   `../shared/tools/validate_fleet.py` (the `fleet` module).
 //!
-//! It owns the file grammars (a flightpath line is checked character by
-//! character against `int,double,double,int,double,double,string` with the
-//! JSON number grammar; the map is parsed as strict JSON with duplicate keys
-//! reported) and exact arithmetic on the written doubles: distances are
-//! compared against 2/10000 and 3/10000 as exact dyadic rationals, and
-//! no-fly-zone contact uses the exact predicates of [`crate::geometry`].
+//! It owns the file grammars (a move line is checked character by character
+//! against `int,double,double,int,double,double,string` with the JSON
+//! number grammar; maps and summaries are parsed as strict JSON with
+//! duplicate keys reported) and exact arithmetic on the written doubles:
+//! squared distances are exact dyadic rationals, compared with the squares
+//! of the read and return ranges *as the decimals written* in the world's
+//! rules (`0.0002` is 1/5000, not the double nearest to it; the campus's
+//! 4/10^8 and 9/10^8), and zone and area contact use the exact predicates
+//! of [`crate::geometry`]. Every rule number comes from the world's
+//! [`crate::world::Rules`]: move length, ranges, move limit; for a plan the
+//! area may be any simple polygon, and zones are looked up through the
+//! world's zone index and big polygons' edges through their edge index (no
+//! scan of every zone or edge per move).
 //!
 //! **Independence:** this module shares no code with the planner or with
-//! [`crate::flight`]'s legality checks beyond the geometry primitives and the
-//! spec's marker table ([`crate::world::Marker`]); it re-derives every
-//! position from the text. It does no I/O: callers pass the file contents.
-//! [`check_flight`] renders a flight with the [`crate::report`] writers into
-//! memory and checks the result, so what is checked is what gets written.
+//! [`crate::flight`]'s legality checks beyond the geometry primitives, the
+//! world model (its zone index and area) and the spec's marker table
+//! ([`crate::world::Marker`]); it re-derives every position from the text.
+//! It does no I/O: callers pass the file contents (a plan directory as
+//! [`PlanFiles`]). [`check_flight`] renders a flight with the
+//! [`crate::report`] writers into memory and checks the result, so what is
+//! checked is what gets written.
 //!
-//! Decisions where the spec is open follow `validate.py`:
-//! - a malformed flightpath line is reported once and skipped: the next
-//!   line's numbering and continuity are not checked against it, and a read
-//!   on it does not count;
+//! Decisions where the spec is open follow the referees:
+//! - a malformed move line is reported once and skipped: the next line's
+//!   numbering and continuity are not checked against it, and a read on it
+//!   does not count;
 //! - a read counts ("visited") when its line is well-formed, is one of the
-//!   first 150 move lines, names a sensor of the day and is strictly in
-//!   range, even if the move breaks another rule;
+//!   first `max_moves` move lines, names a sensor of the world and is
+//!   strictly in range, even if the move breaks another rule (in a sortie:
+//!   and the drone has left its depot, and the sensor was not read before in
+//!   the plan, by a lower sortie or an earlier line);
 //! - "returned" uses the exact distance between the written doubles, and any
-//!   distance within 1e-12 of 0.0002 or 0.0003 earns a `borderline` warning;
-//! - a visited sensor with a good battery and no usable reading is reported
-//!   as `bad-data` (the spec's table has no row for it) and its marker is not
-//!   judged.
+//!   distance within 1e-12 of the read or return range earns a `borderline`
+//!   warning;
+//! - a visited sensor with a good battery and no usable reading is
+//!   `bad-data` (the spec's table has no row for it) and its marker is not
+//!   judged: it counts against a flight's legality, as in `validate.py`, but
+//!   is only a warning in a plan, as in `validate_fleet.py`.
+//!
+//! Where the two referees differ, each regime follows its own: a flight's
+//! line 1 starts within 1e-12 of the given start, a sortie's exactly at a
+//! depot; a flight's end point is within 1e-9 of `start + L·(cos θ, sin θ)`,
+//! a sortie's within `1e-9·L/0.0003` plus 16 ulps of the start's
+//! coordinates; a flight's move is confined when its end is inside the
+//! (convex) rectangle, a sortie's when the closed segment meets no boundary
+//! of the area and its end is inside (for a rectangle: both ends inside);
+//! a flight's location field may not hold quotes, a sortie's may; reading a
+//! sensor twice is a warning in a flight and the `read-twice` rule in a plan.
 //!
 //! The number of markers expected is the number of sensors in the world
 //! (33 on a normal day; `validate.py` refuses other days outright).
 //!
-//! Known differences, both in JSON that no writer produces: serde_json
-//! refuses numbers that overflow a double (`1e400`) and `\u` escapes of
-//! lone UTF-16 surrogates, which Python's `json` reads (as infinity, and as a
-//! lone surrogate); here either makes the readings file `readings-json`.
+//! Known differences, in JSON that no writer produces and in absurd
+//! plans: serde_json refuses numbers that overflow a double (`1e400`) and
+//! `\u` escapes of lone UTF-16 surrogates, which Python's `json` reads (as
+//! infinity, and as a lone surrogate), so here either makes the file
+//! unreadable JSON; integers beyond 64 bits in `plan.json` or a map are
+//! floats here (not integers, as in Python); a plan of more than
+//! [`MAX_SORTIES`] sorties is not followed file by file (see
+//! there); a `depot` in `plan.json` that is not a string is no depot here
+//! (the Python referee stops with a traceback on a list or an object).
 
 use std::collections::HashMap;
 use std::fmt;
 
+use num_rational::BigRational;
 use serde_json::Value;
 
 use crate::flight::Flight;
 use crate::geometry::Point;
-use crate::world::{World, RETURN_RANGE};
+use crate::world::{World, MOVE_LENGTH};
 
 mod exact;
+mod fleet;
 mod flightpath;
 mod json;
 mod readings;
 
+pub use fleet::{check_plan, PlanFiles, PlanReport, SortieSummary, MAX_SORTIES};
+
 use exact::Dyadic;
-use flightpath::{check_flightpath, fmt_point};
+use flightpath::{check_lines, fmt_point, Regime};
 use readings::check_readings;
 
 /// Tolerance, per coordinate, for the start of line 1, continuity between
 /// lines, marker positions and LineString positions.
 pub const POSITION_TOL: f64 = 1e-12;
 /// Tolerance, per coordinate, between a written end point and
-/// `start + 0.0003·(cos θ, sin θ)`.
+/// `start + 0.0003·(cos θ, sin θ)` on the campus (scaled with the move
+/// length elsewhere).
 pub const ENDPOINT_TOL: f64 = 1e-9;
-/// Distances this close to 0.0002 or 0.0003 earn a `borderline` warning.
+/// Distances this close to the read or return range earn a `borderline`
+/// warning.
 pub const BORDERLINE: f64 = 1e-12;
 
-/// The read range 2/10000, squared, as the exact fraction (numerator,
-/// denominator) 4/10^8.
-const READ_RANGE2: (u64, u64) = (4, 100_000_000);
-/// The return range 3/10000, squared: 9/10^8.
-const RETURN_RANGE2: (u64, u64) = (9, 100_000_000);
-
 /// Which output file an issue is about.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub enum FileKind {
-    /// `flightpath-DD-MM-YYYY.txt`, the move log.
+    /// `flightpath-DD-MM-YYYY.txt`, the move log of one flight.
     Flightpath,
-    /// `readings-DD-MM-YYYY.geojson`, the map.
+    /// `readings-DD-MM-YYYY.geojson`, the map of one flight.
     Readings,
+    /// `sortie-K.txt` of a plan directory (K from 1).
+    Sortie(usize),
+    /// `readings.geojson` of a plan directory.
+    PlanReadings,
+    /// `plan.json` of a plan directory.
+    PlanJson,
+    /// Any other file of a plan directory, by name (a stray sortie file).
+    Other(String),
 }
 
 impl fmt::Display for FileKind {
+    /// `flightpath` and `readings` for one flight (as `validate.py` names
+    /// them); a plan's files by their names (as `validate_fleet.py` does).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            FileKind::Flightpath => "flightpath",
-            FileKind::Readings => "readings",
-        })
+        match self {
+            FileKind::Flightpath => f.write_str("flightpath"),
+            FileKind::Readings => f.write_str("readings"),
+            FileKind::Sortie(k) => write!(f, "sortie-{k}.txt"),
+            FileKind::PlanReadings => f.write_str(fleet::READINGS_FILE),
+            FileKind::PlanJson => f.write_str(fleet::PLAN_FILE),
+            FileKind::Other(name) => f.write_str(name),
+        }
     }
 }
 
@@ -96,7 +142,8 @@ pub struct Issue {
     pub file: FileKind,
     /// The 1-based line of the flightpath file, when it belongs to a line.
     pub line: Option<usize>,
-    /// The rule id, as `validate.py` names it (`no-fly-zone`, `format`, ...).
+    /// The rule id, as `validate.py` / `validate_fleet.py` name it
+    /// (`no-fly-zone`, `format`, ...).
     pub rule: &'static str,
     /// What is wrong, in one line.
     pub message: String,
@@ -119,7 +166,8 @@ impl Issue {
 
 impl fmt::Display for Issue {
     /// `flightpath:12 [no-fly-zone] message`, or `readings [rule] message`
-    /// when the issue has no line.
+    /// when the issue has no line (`sortie-3.txt:12 [...]`, `plan.json
+    /// [...]` in a plan).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.line {
             Some(line) => write!(f, "{}:{line} [{}] {}", self.file, self.rule, self.message),
@@ -217,20 +265,30 @@ pub fn check_files(
         ));
     }
 
-    let outcome = check_flightpath(flightpath, start, &ctx, &mut report);
+    let outcome = check_lines(
+        flightpath,
+        Regime::Flight { start },
+        &ctx,
+        &FileKind::Flightpath,
+        &mut report.violations,
+        &mut report.warnings,
+    );
     report.moves = outcome.moves;
     report.sensors_read = outcome.visited.iter().flatten().count();
     if let Some(end) = outcome.final_position {
         let d2 = Dyadic::dist2(end, start);
         let distance = d2.to_f64().sqrt();
         report.final_distance = Some(distance);
-        report.returned = d2.lt_fraction(RETURN_RANGE2);
-        if (distance - RETURN_RANGE).abs() <= BORDERLINE {
+        report.returned = d2.lt(&ctx.return_range2);
+        if (distance - world.rules().return_range()).abs() <= BORDERLINE {
             report.warnings.push(Issue::new(
                 FileKind::Flightpath,
                 None,
                 "borderline",
-                format!("final distance {distance} is within {BORDERLINE} of 0.0003"),
+                format!(
+                    "final distance {distance} is within {BORDERLINE} of {}",
+                    ctx.return_range_text()
+                ),
             ));
         }
     }
@@ -254,30 +312,84 @@ pub fn check_flight(flight: &Flight, world: &World) -> Report {
     check_files(&flightpath, Some(&readings), world, flight.start())
 }
 
-/// The world and a name index.
+/// The world, its name indices and the rules' numbers as the referees
+/// use them.
 struct Context<'w> {
     world: &'w World,
+    /// Sensor index by location.
     index: HashMap<&'w str, usize>,
+    /// Depot indices by position (exact doubles, `-0.0` as `0.0`), in the
+    /// world's order.
+    depots_at: HashMap<(u64, u64), Vec<usize>>,
+    /// Depot index by name.
+    depot_index: HashMap<&'w str, usize>,
+    /// The read and return ranges as the decimals written, squared.
+    read_range2: BigRational,
+    return_range2: BigRational,
+    /// `validate.py`'s end-point tolerance (1e-9 on the campus, scaled
+    /// with the move length elsewhere).
+    flight_tolerance: f64,
+    /// `validate_fleet.py`'s: `1e-9 · move_length / 0.0003`, to which the
+    /// sortie check adds 16 ulps of the start's coordinates.
+    sortie_tolerance: f64,
 }
 
 impl<'w> Context<'w> {
     fn new(world: &'w World) -> Context<'w> {
         let index =
             world.sensors().iter().enumerate().map(|(i, s)| (s.location.as_str(), i)).collect();
-        Context { world, index }
+        let mut depots_at: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
+        for (k, d) in world.depots().iter().enumerate() {
+            depots_at.entry(position_key(d.position)).or_default().push(k);
+        }
+        let depot_index =
+            world.depots().iter().enumerate().map(|(k, d)| (d.name.as_str(), k)).collect();
+        let rules = world.rules();
+        let squared = |text: &str, value: f64| {
+            let r = exact::decimal(text).unwrap_or_else(|| Dyadic::from_f64(value).to_ratio());
+            &r * &r
+        };
+        let length = rules.move_length();
+        Context {
+            world,
+            index,
+            depots_at,
+            depot_index,
+            read_range2: squared(&rules.exact()[1], rules.read_range()),
+            return_range2: squared(&rules.exact()[2], rules.return_range()),
+            flight_tolerance: if length == MOVE_LENGTH {
+                ENDPOINT_TOL
+            } else {
+                ENDPOINT_TOL * length / MOVE_LENGTH
+            },
+            sortie_tolerance: ENDPOINT_TOL * length / MOVE_LENGTH,
+        }
+    }
+
+    /// The depots at exactly `p`, in the world's order.
+    fn depots_at(&self, p: Point) -> &[usize] {
+        self.depots_at.get(&position_key(p)).map_or(&[], Vec::as_slice)
+    }
+
+    /// The move length as written (`0.0003` on the campus).
+    fn move_length_text(&self) -> &str {
+        &self.world.rules().exact()[0]
+    }
+
+    /// The read range as written.
+    fn read_range_text(&self) -> &str {
+        &self.world.rules().exact()[1]
+    }
+
+    /// The return range as written.
+    fn return_range_text(&self) -> &str {
+        &self.world.rules().exact()[2]
     }
 }
 
-/// What the flightpath file says, for the readings check.
-struct Outcome {
-    /// Non-blank lines.
-    moves: usize,
-    /// Line 1's start, then every end point; `None` where a line is unreadable.
-    positions: Vec<Option<Point>>,
-    /// Per sensor, the line of its first legal read.
-    visited: Vec<Option<usize>>,
-    /// The last end point, if the last line could be read.
-    final_position: Option<Point>,
+/// A hash key equal for equal doubles (`0.0 == -0.0`).
+fn position_key(p: Point) -> (u64, u64) {
+    ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits())
 }
 
 #[cfg(test)]

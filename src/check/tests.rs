@@ -1,12 +1,14 @@
 use serde_json::{Map, Value};
 
-use super::exact::Dyadic;
+use num_rational::BigRational;
+
+use super::exact::{decimal, Dyadic};
 use super::flightpath::{is_json_double, is_json_int, is_word};
 use super::json::{parse_strict_json, py_eq};
 use super::*;
 use crate::flight::{FlightBuilder, Heading};
 use crate::geometry::Polygon;
-use crate::world::{NoFlyZone, Reading, Sensor, CONFINEMENT, READ_RANGE};
+use crate::world::{NoFlyZone, Reading, Sensor, CONFINEMENT, READ_RANGE, RETURN_RANGE};
 
 /// Sensor `a` (band 3), `d` (reading 128, band 4) and `g` (reading NaN:
 /// a black cross if `g_battery` < 10, else bad data), and one box zone.
@@ -146,10 +148,15 @@ fn number_and_word_grammar() {
         assert!(!is_json_double(bad), "{bad}");
     }
     for good in ["null", "a.b.c", "ünï.cödé.wörd"] {
-        assert!(is_word(good), "{good}");
+        assert!(is_word(good, false) && is_word(good, true), "{good}");
     }
-    for bad in ["", "a b", "a\tb", "\"a\"", "it's", "a\r", "a\u{1f}b", "a\u{3000}b", "a\u{a0}"] {
-        assert!(!is_word(bad), "{bad:?}");
+    for bad in ["", "a b", "a\tb", "a,b", "a\r", "a\u{1f}b", "a\u{3000}b", "a\u{a0}"] {
+        assert!(!is_word(bad, false) && !is_word(bad, true), "{bad:?}");
+    }
+    // Quotes are refused in a flight's move log (validate.py), allowed in a
+    // sortie's (validate_fleet.py).
+    for quoted in ["\"a\"", "it's"] {
+        assert!(!is_word(quoted, false) && is_word(quoted, true), "{quoted:?}");
     }
 }
 
@@ -671,12 +678,38 @@ fn dyadic_arithmetic_rounds_like_ieee() {
 fn exact_thresholds_match_the_spec_constants() {
     assert_eq!(READ_RANGE, 2.0 / 10000.0);
     assert_eq!(RETURN_RANGE, 3.0 / 10000.0);
+    let w = world();
+    let ctx = Context::new(&w);
+    let (read2, return2) = (ctx.read_range2.clone(), ctx.return_range2.clone());
+    assert_eq!(read2, BigRational::new(4.into(), 100_000_000.into()));
+    assert_eq!(return2, BigRational::new(9.into(), 100_000_000.into()));
     // 0.0002 as a double is above 2/10000, its predecessor below.
     let d = |x: f64| Dyadic::from_f64(x).mul(&Dyadic::from_f64(x));
-    assert!(!d(0.0002).lt_fraction(READ_RANGE2));
-    assert!(d(f64::from_bits(0.0002f64.to_bits() - 1)).lt_fraction(READ_RANGE2));
-    assert!(d(0.0003).lt_fraction(RETURN_RANGE2));
-    assert!(!d(f64::from_bits(0.0003f64.to_bits() + 1)).lt_fraction(RETURN_RANGE2));
+    assert!(!d(0.0002).lt(&read2));
+    assert!(d(f64::from_bits(0.0002f64.to_bits() - 1)).lt(&read2));
+    assert!(d(0.0003).lt(&return2));
+    assert!(!d(f64::from_bits(0.0003f64.to_bits() + 1)).lt(&return2));
+}
+
+#[test]
+fn decimals_are_read_exactly() {
+    let r = |n: i64, d: i64| BigRational::new(n.into(), d.into());
+    for (text, want) in [
+        ("0.0002", r(1, 5000)),
+        ("2e-4", r(1, 5000)),
+        ("2E-4", r(1, 5000)),
+        ("0.00020", r(1, 5000)),
+        ("20e-5", r(1, 5000)),
+        ("1", r(1, 1)),
+        ("1.5e1", r(15, 1)),
+        ("-0.5", r(-1, 2)),
+        ("3.0", r(3, 1)),
+    ] {
+        assert_eq!(decimal(text), Some(want), "{text}");
+    }
+    for bad in ["", "-", ".5", "1.", "1e", "0x1", "1e999999999999", "abc", "1,5"] {
+        assert_eq!(decimal(bad), None, "{bad}");
+    }
 }
 
 #[test]

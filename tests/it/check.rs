@@ -185,11 +185,8 @@ fn issue_keys(issues: &[Issue]) -> Vec<(String, Option<u64>, String)> {
     let mut keys: Vec<_> = issues
         .iter()
         .map(|i| {
-            let file = match i.file {
-                FileKind::Flightpath => "flightpath",
-                FileKind::Readings => "readings",
-            };
-            (file.to_string(), i.line.map(|l| l as u64), i.rule.to_string())
+            assert!(matches!(i.file, FileKind::Flightpath | FileKind::Readings), "{i}");
+            (i.file.to_string(), i.line.map(|l| l as u64), i.rule.to_string())
         })
         .collect();
     keys.sort();
