@@ -370,10 +370,10 @@ pub fn check_plan(files: &PlanFiles, world: &World) -> PlanReport {
         warnings,
     };
     // A proven lower bound cannot exceed the moves of a legal, complete plan.
-    let lower_bound = plan.as_ref().and_then(|p| p.get("lower_bound")).and_then(Value::as_i64);
+    let lower_bound = int_value(plan.as_ref().and_then(|p| p.get("lower_bound")));
     let total = report.total_moves();
     if let Some(bound) = lower_bound {
-        if report.legal() && report.complete() && usize::try_from(bound).is_ok_and(|b| b > total) {
+        if report.legal() && report.complete() && bound > total as i128 {
             report.issues.push(plan_issue(format!(
                 "lower_bound {bound} exceeds total_moves {total} of this legal, complete plan"
             )));

@@ -67,6 +67,43 @@ pub(crate) fn read_capped_to(path: &Path, cap: u64) -> Result<Vec<u8>, Error> {
     Ok(bytes)
 }
 
+/// A file read from a directory: its name, and its bytes or why they could
+/// not be read.
+pub type DirFile = (String, Result<Vec<u8>, String>);
+
+/// The files of `dir` whose names `wanted` accepts, sorted by name, each
+/// with its bytes (read with the same cap as any input) or the reason it
+/// could not be read (not a regular file, too large, ...). Symbolic links
+/// are followed. A directory that is missing or cannot be listed is a
+/// usage error (exit 2).
+pub fn read_dir_files(dir: &Path, wanted: impl Fn(&str) -> bool) -> Result<Vec<DirFile>, Error> {
+    let unusable = |reason: String| Error::Usage(format!("{}: {reason}", dir.display()));
+    if !dir.is_dir() {
+        return Err(unusable("not a directory".into()));
+    }
+    let entries = std::fs::read_dir(dir).map_err(|e| unusable(format!("cannot list it: {e}")))?;
+    let mut files = Vec::new();
+    for entry in entries {
+        let entry = entry.map_err(|e| unusable(format!("cannot list it: {e}")))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !wanted(&name) {
+            continue;
+        }
+        let path = entry.path();
+        let contents = match std::fs::metadata(&path) {
+            Ok(m) if m.is_file() => read_capped(&path).map_err(|e| match e {
+                Error::Fetch { reason, .. } => reason,
+                other => other.to_string(),
+            }),
+            Ok(_) => Err("not a regular file".to_string()),
+            Err(e) => Err(e.to_string()),
+        };
+        files.push((name, contents));
+    }
+    files.sort_by(|a, b| a.0.cmp(&b.0));
+    Ok(files)
+}
+
 /// Reads a text file named on the command line (a flightpath, a readings
 /// file, a starts list) with the same cap as the day's data: a flight of
 /// 150 moves is a few kilobytes.

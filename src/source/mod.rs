@@ -14,7 +14,7 @@ pub mod sample;
 mod wire;
 pub mod worldfile;
 
-pub use dir::{read_text_file, DirSource};
+pub use dir::{read_dir_files, read_text_file, DirFile, DirSource};
 pub use http::HttpSource;
 pub use sample::SampleSource;
 pub use worldfile::{campus_world, parse_world, world_to_geojson};
