@@ -279,12 +279,13 @@ pub(super) fn check_lines(
                 }
             }
             Regime::Sortie { .. } => {
-                if let Some(problem) = leaves_area(world.area(), mv.start, mv.end) {
+                let long = is_long(ctx, mv.start, mv.end);
+                if let Some(problem) = leaves_area(world.area(), mv.start, mv.end, long) {
                     fail(issues, line, "confinement", problem);
                 }
             }
         }
-        for z in world.zones_near(mv.start, mv.end) {
+        for z in zones_near(ctx, mv.start, mv.end) {
             let zone = &world.zones()[z];
             if zone.polygon.touches_segment(mv.start, mv.end) {
                 let contact = zone
@@ -438,12 +439,14 @@ fn check_return(
 /// boundary of the area and its end is strictly inside (the area may be
 /// concave, so two ends inside are not enough). A rectangle is convex and
 /// open, so there the closed segment is inside exactly when both ends are.
-fn leaves_area(area: &Area, from: Point, to: Point) -> Option<String> {
+///
+/// A `long` segment is tested against every edge (see [`is_long`]).
+fn leaves_area(area: &Area, from: Point, to: Point, long: bool) -> Option<String> {
     let rect_ok =
         area.rect_part().is_none_or(|r| r.contains_strictly(from) && r.contains_strictly(to));
     let polygon = area.polygon_part();
     let met = polygon
-        .filter(|p| p.boundary_meets_segment(from, to))
+        .filter(|p| long || p.boundary_meets_segment(from, to))
         .and_then(|p| p.first_edge_met(from, to));
     if let Some((k, a, b)) = met {
         return Some(format!(
@@ -458,6 +461,26 @@ fn leaves_area(area: &Area, from: Point, to: Point) -> Option<String> {
         return Some(format!("end {} is outside the area", fmt_point(to)));
     }
     None
+}
+
+/// Is the segment far longer than a move? A written line can join any two
+/// points; for such a line (already an `endpoint` violation) the cells of
+/// the zone and edge indices it covers could number a million, so it is
+/// tested against every zone and edge instead, which costs their number at
+/// most. The decisions are the same either way.
+fn is_long(ctx: &Context, a: Point, b: Point) -> bool {
+    let reach = 4.0 * ctx.world.rules().move_length();
+    !((a.x - b.x).abs() <= reach && (a.y - b.y).abs() <= reach)
+}
+
+/// The zones the closed segment may touch, in index order: through the
+/// world's zone index for a move, all of them for a long segment.
+fn zones_near(ctx: &Context, a: Point, b: Point) -> Vec<usize> {
+    if is_long(ctx, a, b) {
+        (0..ctx.world.zones().len()).collect()
+    } else {
+        ctx.world.zones_near(a, b)
+    }
 }
 
 /// The gap from `x` (finite, positive) to the next larger double, as

@@ -2,7 +2,7 @@
 //! that the committed fixtures (`tests/fixtures/fleet`, compared with
 //! `validate_fleet.py` in `tests/it/fleet_check.rs`) do not reach.
 
-use serde_json::json;
+use serde_json::{json, Value};
 
 use super::*;
 use crate::flight::{Flight, FlightBuilder, Heading};
@@ -333,4 +333,41 @@ fn arbitrary_edits_never_panic() {
         let r = check_plan(&files, &w);
         assert!(r.to_json().is_object());
     }
+}
+
+#[test]
+fn a_line_across_the_world_meets_every_zone_on_its_way() {
+    // 20 small zones in a row (so the world indexes them) and a written
+    // line through all of them: the long-segment path finds every one.
+    let w = parse_world(&world_text_with_zones(20)).unwrap();
+    let d = w.depots()[0].position;
+    let text = format!("1,{},{},0,{},{},null\n", d.x, d.y, -3.11, d.y);
+    let mut files =
+        plan_files(&w, &[("one", &out_and_back(&w, 0, false))], &["a.b.c", "far.far.far"]);
+    files.insert("sortie-1.txt", text);
+    let r = check_plan(&files, &w);
+    let zones = r.issues.iter().filter(|i| i.rule == "no-fly-zone").count();
+    assert_eq!(zones, 20, "{:#?}", r.issues);
+}
+
+/// [`world`] with `n` small zones east of the depots, on their latitude.
+fn world_text_with_zones(n: usize) -> String {
+    let base = world();
+    let mut v: Value = serde_json::from_str(&crate::source::world_to_geojson(&base)).unwrap();
+    let features = v["features"].as_array_mut().unwrap();
+    for k in 0..n {
+        let x = -3.149 + 0.001 * k as f64;
+        let ring = json!([
+            [x, 55.9499],
+            [x + 0.0002, 55.9499],
+            [x + 0.0002, 55.9501],
+            [x, 55.9501],
+            [x, 55.9499]
+        ]);
+        features.push(
+            json!({"type": "Feature", "properties": {"kind": "no-fly", "name": format!("z{k}")},
+                             "geometry": {"type": "Polygon", "coordinates": [ring]}}),
+        );
+    }
+    v.to_string()
 }
