@@ -489,7 +489,8 @@ fn broken_polygons_are_refused_naming_the_feature() {
             ]),
             "boundary intersects itself",
         ),
-        // A symmetric bow tie: its signed area is zero.
+        // A symmetric bow tie: its signed area is zero, but it is refused
+        // first as self-intersecting (polygon.rs tests simplicity first).
         (
             json!([
                 [-3.189, 55.945],
@@ -498,7 +499,7 @@ fn broken_polygons_are_refused_naming_the_feature() {
                 [-3.189, 55.9455],
                 [-3.189, 55.945]
             ]),
-            "zero area",
+            "boundary intersects itself",
         ),
         (
             json!([[-3.189, 55.945], [-3.1885, 55.945], [-3.188, 55.945], [-3.189, 55.945]]),
