@@ -704,12 +704,17 @@ impl ReachBound {
     }
 }
 
-/// A positive rational as a double (near enough for a float filter and
-/// messages).
+/// A positive rational as a double, to about 2^-60 relative (for a float
+/// filter and messages), at any scale.
 fn ratio_to_f64(r: &BigRational) -> f64 {
-    let digits = 17usize;
-    let scaled = (r * BigRational::from_integer(BigInt::from(10).pow(digits as u32))).to_integer();
-    scaled.to_string().parse::<f64>().unwrap_or(f64::INFINITY) / 10f64.powi(digits as i32)
+    let (n, d) = (r.numer(), r.denom());
+    // Scale so that the integer quotient has about 64 bits.
+    let shift = 64 - (n.bits() as i64 - d.bits() as i64);
+    let q = if shift >= 0 { (n << shift as u64) / d } else { n / (d << shift.unsigned_abs()) };
+    let q = u128::try_from(&q).map_or(f64::INFINITY, |q| q as f64);
+    // 2^-shift in two steps, so that neither overflows early.
+    let half = (-shift / 2) as i32;
+    q * 2f64.powi(half) * 2f64.powi(-shift as i32 - half)
 }
 
 /// The referee's proof that no legal sortie reads `sensor`: inside or on a

@@ -371,3 +371,15 @@ fn world_text_with_zones(n: usize) -> String {
     }
     v.to_string()
 }
+
+#[test]
+fn rationals_become_doubles_at_any_scale() {
+    let r = |n: i64, d: i64| BigRational::new(n.into(), d.into());
+    assert_eq!(ratio_to_f64(&r(1, 4)), 0.25);
+    assert_eq!(ratio_to_f64(&r(3, 1)), 3.0);
+    for (x, y) in [(1.0, 3.0), (2.0, 1e-300), (1e-300, 7.0), (12345.678, 0.001)] {
+        let q = Dyadic::from_f64(x).to_ratio() / Dyadic::from_f64(y).to_ratio();
+        let got = ratio_to_f64(&q);
+        assert!((got - x / y).abs() <= 1e-15 * (x / y), "{x} / {y}: {got}");
+    }
+}
