@@ -489,8 +489,8 @@ fn broken_polygons_are_refused_naming_the_feature() {
             ]),
             "boundary intersects itself",
         ),
-        // A symmetric bow tie: its signed area is zero, but first of all
-        // its boundary crosses itself (as the fleet referee says too).
+        // A symmetric bow tie: its signed area is zero, but it is refused
+        // first as self-intersecting (polygon.rs tests simplicity first).
         (
             json!([
                 [-3.189, 55.945],
