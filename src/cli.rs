@@ -56,6 +56,8 @@ enum Command {
     View(ViewArgs),
     /// Write a world file (FLEET.md): a campus day with one depot at the start, or a generated city.
     World(WorldArgs),
+    /// Plan a fleet day: sorties from depots over a world file, into a plan directory.
+    Fleet(FleetArgs),
 }
 
 /// The team's positional command line.
@@ -241,6 +243,28 @@ struct ViewArgs {
     /// The flightpath file, for the move of every read (default: flightpath-DD-MM-YYYY.txt beside the readings).
     #[arg(long, value_name = "FILE")]
     flightpath: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct FleetArgs {
+    /// The world file (FLEET.md): area, no-fly zones, sensors, depots, rules.
+    #[arg(long, value_name = "FILE")]
+    world: PathBuf,
+    /// The plan directory to write (sortie-K.txt, readings.geojson, plan.json); created, or replaced if it holds an earlier plan.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Planning effort: more effort, fewer moves.
+    #[arg(long, value_enum, default_value = "default")]
+    effort: EffortArg,
+    /// Random seed; the same world and seed give the same plan directory.
+    #[arg(long, default_value_t = 5678)]
+    seed: u64,
+    /// Worker threads (default: one per core).
+    #[arg(long, default_value_t = 0)]
+    jobs: usize,
+    /// Print the summary (plan.json's fields plus timings) as JSON on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -483,7 +507,127 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         Command::Render(a) => render(a),
         Command::View(a) => view(a),
         Command::World(a) => world(a),
+        Command::Fleet(a) => fleet(a),
     }
+}
+
+fn fleet(a: FleetArgs) -> Result<ExitCode, Error> {
+    let world = crate::source::load_world_file(&a.world)?;
+    let cfg = crate::fleet::FleetConfig { seed: a.seed, effort: effort(a.effort) };
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(0);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} sorties planned",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        bar
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let progress = |done: usize, total: usize| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.jobs)
+        .build()
+        .map_err(|e| Error::Usage(format!("cannot start {} worker threads: {e}", a.jobs)))?;
+    let t = std::time::Instant::now();
+    let outcome = pool.install(|| crate::day::run(&world, &cfg, &progress))?;
+    bar.finish_and_clear();
+    crate::day::write_plan_dir(&a.out, &outcome.files)?;
+    let wall = t.elapsed().as_secs_f64();
+    let plan = &outcome.plan;
+    let sensors = world.sensors();
+    let read = (0..sensors.len()).filter(|&i| plan.was_read(i)).count();
+    let depots_used: std::collections::BTreeSet<usize> =
+        plan.sorties.iter().map(|s| s.depot).collect();
+    let stem = a.world.file_stem().map(|s| s.to_string_lossy().to_string());
+    let title = world.name().map(str::to_string).or(stem).unwrap_or_else(|| "world".into());
+    let title = title.as_str();
+    eprintln!(
+        "{title}: {} sorties from {} of {} depots, {} moves{}, {read}/{} sensors read{}; planned in {:.1} s",
+        plan.sorties.len(),
+        depots_used.len(),
+        world.depots().len(),
+        plan.total_moves(),
+        plan.lower_bound.map_or(String::new(), |b| format!(
+            " (lower bound {b}, gap {})",
+            plan.total_moves() as i64 - b as i64
+        )),
+        sensors.len(),
+        if plan.unreachable.is_empty() {
+            String::new()
+        } else {
+            format!(", {} unreachable", plan.unreachable.len())
+        },
+        wall
+    );
+    eprintln!("wrote {} ({} files)", a.out.display(), outcome.files.len());
+    for (i, reason) in &plan.unreachable {
+        eprintln!(
+            "aqmaps: warning: sensor {} cannot be read by any sortie ({reason}); it is shown grey",
+            sensors[*i].location
+        );
+    }
+    let no_reading = outcome.no_reading(&world);
+    for &i in &no_reading {
+        let s = &sensors[i];
+        eprintln!(
+            "aqmaps: warning: sensor {} was read but gave no usable reading ({:?}, battery {:.1} %); \
+             it is drawn as a black cross (bad data)",
+            s.location,
+            match &s.reading {
+                crate::world::Reading::Missing(t) => t.clone(),
+                crate::world::Reading::Value(v) => v.to_string(),
+            },
+            s.battery
+        );
+    }
+    let low = outcome.low_battery(&world);
+    if !low.is_empty() {
+        eprintln!("sensors needing a new battery: {}", low.len());
+    }
+    if a.json {
+        let st = &plan.stats;
+        let j = serde_json::json!({
+            "world": title,
+            "sorties": plan.sorties.iter().enumerate().map(|(k, s)| serde_json::json!({
+                "file": crate::report::sortie_name(k + 1),
+                "depot": world.depots()[s.depot].name,
+                "moves": s.flight.moves().len(),
+                "sensors": s.flight.moves().iter().filter_map(|m| m.read.map(|i| sensors[i].location.clone())).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+            "total_moves": plan.total_moves(),
+            "sensors": sensors.len(),
+            "sensors_read": read,
+            "unreachable": plan.unreachable.iter().map(|(i, _)| sensors[*i].location.clone()).collect::<Vec<_>>(),
+            "lower_bound": plan.lower_bound,
+            "low_battery": low.iter().map(|&i| sensors[i].location.clone()).collect::<Vec<_>>(),
+            "no_reading": no_reading.iter().map(|&i| sensors[i].location.clone()).collect::<Vec<_>>(),
+            "timings": {
+                "wall_seconds": wall,
+                "plan_seconds": outcome.plan_seconds,
+                "costs_seconds": st.costs_seconds,
+                "routing_seconds": st.routing_seconds,
+                "flying_seconds": st.flying_seconds,
+                "bound_seconds": st.bound_seconds,
+                "check_seconds": outcome.check_seconds,
+            },
+            "search": {
+                "estimated_total": st.estimated_total,
+                "flights_planned": st.flights_planned,
+                "repair_rounds": st.repair_rounds,
+                "sensors_moved": st.sensors_moved,
+                "pairs_measured": st.pairs_measured,
+            },
+        });
+        println!("{j}");
+    }
+    Ok(if plan.unreachable.is_empty() { ExitCode::Success } else { ExitCode::Partial })
 }
 
 fn world(a: WorldArgs) -> Result<ExitCode, Error> {

@@ -11,6 +11,7 @@
 pub mod batch;
 pub mod check;
 pub mod cli;
+pub mod day;
 pub mod error;
 pub mod export;
 pub mod fleet;
