@@ -91,7 +91,7 @@ impl Knobs {
                 removed: 10,
                 cap_share: 0.95,
                 passes: 3,
-                flight: Effort::Max,
+                flight: Effort::Default,
             },
         }
     }
@@ -180,6 +180,12 @@ pub fn provably_unreachable(world: &World, i: usize) -> Option<String> {
     if !world.area().contains_strictly(p) {
         return Some("it is not strictly inside the area".into());
     }
+    beyond_reach(world, p)
+}
+
+/// The referee's reach test: at least half a full sortie (with its
+/// tolerances) plus the read range from every depot.
+fn beyond_reach(world: &World, p: Point) -> Option<String> {
     let r = world.rules();
     // validate_fleet.py's bound: moves may be longer by the endpoint and
     // continuity tolerances (1e-9 scaled, and 1e-12).
@@ -189,6 +195,29 @@ pub fn provably_unreachable(world: &World, i: usize) -> Option<String> {
     // A hair of margin keeps float rounding on the referee's side.
     let far = world.depots().iter().all(|d| d.position.dist(p) > bound * (1.0 + 1e-9));
     far.then(|| format!("it is farther than {bound:.9} from every depot"))
+}
+
+/// Why the planner does not even try sensor `i`: its whole read disk is
+/// outside the area or inside one zone, or it is beyond the referee's
+/// reach bound from every depot. A sensor just inside a building's wall or
+/// just outside the area is tried (it may be readable from outside); if no
+/// sortie reads it, the referee's proof ([`provably_unreachable`]) still
+/// covers it.
+fn hopeless(world: &World, i: usize) -> Option<String> {
+    let p = world.sensors()[i].position;
+    let r = world.rules().read_range();
+    if world.area().distance_outside(p) > r {
+        return Some("it is outside the area, beyond read range of it".into());
+    }
+    let zones = world.zones();
+    if let Some(k) = world.zones_near(p, p).into_iter().find(|&k| {
+        let z = &zones[k].polygon;
+        z.contains_closed(p)
+            && z.edges().all(|(a, b)| crate::geometry::point_segment_dist(p, a, b) > r)
+    }) {
+        return Some(format!("it is deep inside the no-fly zone {}", zones[k].name));
+    }
+    beyond_reach(world, p)
 }
 
 /// The box a route's flight is planned in: the route's sensors and depot
@@ -358,6 +387,68 @@ fn fly_until_fit(
     }
 }
 
+/// Joins routes of the same depot where one flight of both is no longer
+/// than their two flights (fewer sorties at an equal total; a campus day
+/// split in two by the estimates comes back as the single flight). For
+/// each depot the two shortest routes are tried while their estimates fit
+/// in the move limit, the depots in parallel; a join that flies longer,
+/// or not at all, is not made, and then that depot is done.
+fn merge_pass(
+    world: &World,
+    solver: &mut Solver,
+    flown: &mut [Option<Flight>],
+    cfg: &PlanConfig,
+    stats: &mut FleetStats,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(), FleetError> {
+    let limit = world.rules().max_moves() as f64;
+    let mut done = vec![false; world.depots().len()];
+    loop {
+        // Per depot still open: its two cheapest flown routes, if they fit.
+        let mut tries: Vec<(usize, usize, Route)> = Vec::new();
+        for (d, finished) in done.iter_mut().enumerate() {
+            if *finished {
+                continue;
+            }
+            let mut own: Vec<(usize, usize)> = (0..solver.slots())
+                .filter(|&k| solver.route_at(k).depot == d && !solver.route_at(k).seq.is_empty())
+                .filter_map(|k| flown.get(k).cloned().flatten().map(|f| (f.moves().len(), k)))
+                .collect();
+            own.sort_unstable();
+            match own.as_slice() {
+                [(ma, a), (mb, b), ..] if (ma + mb) as f64 <= limit + 10.0 => {
+                    let mut joined = solver.route_at(*a);
+                    joined.seq.extend(solver.route_at(*b).seq);
+                    tries.push((*a, *b, joined));
+                }
+                _ => *finished = true,
+            }
+        }
+        if tries.is_empty() {
+            return Ok(());
+        }
+        let results: Vec<Result<Flown, FleetError>> =
+            tries.par_iter().map(|(_, _, r)| fly_route(world, r, cfg)).collect();
+        stats.flights_planned += results.len();
+        progress(stats.flights_planned, stats.flights_planned);
+        for ((a, b, _), r) in tries.into_iter().zip(results) {
+            let d = solver.route_at(a).depot;
+            let apart = flown[a].as_ref().map_or(0, |f| f.moves().len())
+                + flown[b].as_ref().map_or(0, |f| f.moves().len());
+            match r? {
+                Flown::Fits(f) if f.moves().len() <= apart => {
+                    solver.merge(a, b);
+                    let est = solver.cost_at(a);
+                    solver.set_cap(a, est * limit / f.moves().len().max(1) as f64);
+                    flown[a] = Some(f);
+                    flown[b] = None;
+                }
+                _ => done[d] = true,
+            }
+        }
+    }
+}
+
 /// Plans the day for `world`. `progress(done, total)` is called as sortie
 /// flights finish (from worker threads).
 pub fn plan_fleet(
@@ -389,7 +480,7 @@ pub fn plan_fleet_with(
     let mut unreachable: Vec<(usize, String)> = Vec::new();
     let mut candidates: Vec<usize> = Vec::new();
     for i in 0..n {
-        match provably_unreachable(world, i) {
+        match hopeless(world, i) {
             Some(reason) => unreachable.push((i, reason)),
             None => candidates.push(i),
         }
@@ -488,6 +579,7 @@ pub fn plan_fleet_with(
             flown = flown_before;
         }
     }
+    merge_pass(world, &mut solver, &mut flown, &flight_cfg, &mut stats, progress)?;
     stats.flying_seconds = t.elapsed().as_secs_f64();
 
     let mut sorties: Vec<Sortie> = (0..solver.slots())
@@ -509,7 +601,9 @@ pub fn plan_fleet_with(
             Some(s) => sorties.push(s),
             None => unreachable.push((
                 i,
-                "no sortie from any depot reaches a position within read range of it".into(),
+                provably_unreachable(world, i).unwrap_or_else(|| {
+                    "no sortie from any depot reaches a position within read range of it".into()
+                }),
             )),
         }
     }

@@ -197,6 +197,17 @@ impl<'a, 'w> Solver<'a, 'w> {
         self.caps.get(k).copied().flatten().unwrap_or(self.cap)
     }
 
+    /// Moves every sensor of slot `b` to the end of slot `a` (same depot);
+    /// `b` becomes empty. The merged route's cap is unchanged: calibrate it
+    /// with [`Solver::set_cap`] once it has flown.
+    pub fn merge(&mut self, a: usize, b: usize) {
+        let mut seq = std::mem::take(&mut self.routes[a].seq);
+        seq.extend(std::mem::take(&mut self.routes[b].seq));
+        self.routes[a] = self.live(self.routes[a].depot, seq);
+        self.routes[b] = self.live(self.routes[b].depot, Vec::new());
+        self.index_route(a);
+    }
+
     /// The estimated moves saved by removing sensor `u` from its route.
     pub fn removal_gain(&self, u: usize) -> f64 {
         let Some((r, i)) = self.position(u) else { return 0.0 };

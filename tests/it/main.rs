@@ -2,6 +2,7 @@ mod adversarial;
 mod check;
 mod cli;
 mod export;
+mod fleet;
 mod fleet_check;
 mod fuzz_regressions;
 mod http;

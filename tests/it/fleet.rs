@@ -1,0 +1,392 @@
+//! `aqmaps fleet`: plan directories that both checkers call legal and
+//! complete, byte-identical reruns, the campus as a one-sortie world equal
+//! to `fly`, bad worlds refused, and property tests on random small worlds
+//! with several depots.
+
+use std::path::{Path, PathBuf};
+
+use aqmaps::check::{check_plan, PlanFiles};
+use aqmaps::fleet::{plan_fleet, provably_unreachable, FleetConfig};
+use aqmaps::generate::{generate_city, CityParams};
+use aqmaps::plan::Effort;
+use aqmaps::world::World;
+use proptest::prelude::*;
+
+use crate::util::{aqmaps, code, shared, slow_tests_enabled, stderr, webserver};
+
+/// Writes `world` as a world file in `dir`.
+fn world_file(dir: &Path, name: &str, world: &World) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, aqmaps::source::world_to_geojson(world)).unwrap();
+    path
+}
+
+/// Runs `aqmaps fleet` and returns the exit code and stderr.
+fn fleet(world: &Path, out: &Path, extra: &[&str]) -> (i32, String) {
+    let o = aqmaps()
+        .args(["fleet", "--world"])
+        .arg(world)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    (code(&o), stderr(&o))
+}
+
+/// Every file of a plan directory, by name.
+fn read_dir(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+/// The Python referee's verdict: (legal, complete, total moves).
+fn referee(world: &Path, dir: &Path) -> Option<(bool, bool, u64)> {
+    let tool = shared("tools/validate_fleet.py")?;
+    let o = std::process::Command::new("python3")
+        .arg(tool)
+        .arg("--world")
+        .arg(world)
+        .arg("--dir")
+        .arg(dir)
+        .arg("--json")
+        .output()
+        .expect("python3 runs");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("referee output: {e}: {}", String::from_utf8_lossy(&o.stderr)));
+    Some((
+        v["legal"].as_bool().unwrap(),
+        v["complete"].as_bool().unwrap(),
+        v["total_moves"].as_u64().unwrap(),
+    ))
+}
+
+/// Our checker's verdict on a plan directory.
+fn ours(world: &World, dir: &Path) -> aqmaps::check::PlanReport {
+    let mut files = PlanFiles::new();
+    for (name, bytes) in read_dir(dir) {
+        files.insert(name, bytes);
+    }
+    check_plan(&files, world)
+}
+
+#[track_caller]
+fn assert_good_plan(world: &World, path: &Path, dir: &Path) {
+    let r = ours(world, dir);
+    assert!(r.legal() && r.complete(), "ours: {:?}", r.issues.first().map(|i| i.to_string()));
+    let plan: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("plan.json")).unwrap()).unwrap();
+    let total = plan["total_moves"].as_u64().unwrap();
+    if let Some(b) = plan["lower_bound"].as_u64() {
+        assert!(b <= total, "bound {b} > total {total}");
+    }
+    for s in plan["sorties"].as_array().unwrap() {
+        assert!(s["moves"].as_u64().unwrap() <= world.rules().max_moves() as u64);
+    }
+    if let Some((legal, complete, moves)) = referee(path, dir) {
+        assert!(legal && complete, "the referee disagrees on {}", dir.display());
+        assert_eq!(moves, total);
+    }
+}
+
+#[test]
+fn a_small_generated_city_is_legal_complete_and_the_same_every_time() {
+    let tmp = tempfile::tempdir().unwrap();
+    let world = generate_city(&CityParams { depots: Some(3), ..CityParams::new(150, 7) });
+    let path = world_file(tmp.path(), "city.geojson", &world);
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let (c1, e1) = fleet(&path, &a, &["--effort", "fast"]);
+    assert!(c1 == 0 || c1 == 4, "exit {c1}: {e1}");
+    assert!(e1.contains("sorties from"), "{e1}");
+    assert_good_plan(&world, &path, &a);
+    let (c2, _) = fleet(&path, &b, &["--effort", "fast", "--jobs", "1"]);
+    assert_eq!(c1, c2);
+    assert_eq!(read_dir(&a), read_dir(&b), "same world and seed, different bytes");
+    // A rerun into the same directory replaces the plan whole.
+    let (c3, e3) = fleet(&path, &a, &["--effort", "fast", "--seed", "9"]);
+    assert!(c3 == 0 || c3 == 4, "{e3}");
+    assert_good_plan(&world, &path, &a);
+}
+
+#[test]
+fn the_json_summary_matches_plan_json_and_has_timings() {
+    let tmp = tempfile::tempdir().unwrap();
+    let world = generate_city(&CityParams { depots: Some(2), ..CityParams::new(60, 3) });
+    let path = world_file(tmp.path(), "city.geojson", &world);
+    let out = tmp.path().join("plan");
+    let o = aqmaps()
+        .args(["fleet", "--effort", "fast", "--json", "--world"])
+        .arg(&path)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let plan: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("plan.json")).unwrap()).unwrap();
+    for key in ["sorties", "total_moves", "sensors", "sensors_read", "unreachable", "lower_bound"] {
+        assert_eq!(j[key], plan[key], "{key}");
+    }
+    assert!(j["timings"]["plan_seconds"].as_f64().unwrap() > 0.0);
+    assert_eq!(code(&o) == 4, !plan["unreachable"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn bad_worlds_are_refused_with_one_line_and_no_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = aqmaps::source::world_to_geojson(&generate_city(&CityParams::new(20, 1)));
+    let v: serde_json::Value = serde_json::from_str(&good).unwrap();
+    let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut w = v.clone();
+        f(&mut w);
+        w.to_string()
+    };
+    let first = |w: &serde_json::Value, kind: &str| {
+        w["features"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|f| f["properties"]["kind"] == kind)
+            .unwrap()
+    };
+    let area = first(&v, "area");
+    let sensor = first(&v, "sensor");
+    let depot = first(&v, "depot");
+    let cases: Vec<(String, &str)> = vec![
+        (
+            edit(&|w| {
+                w["features"].as_array_mut().unwrap().remove(area);
+            }),
+            "no area",
+        ),
+        (
+            edit(&|w| {
+                let a = w["features"][area].clone();
+                w["features"].as_array_mut().unwrap().push(a);
+            }),
+            "several areas",
+        ),
+        (
+            edit(&|w| {
+                w["features"][area]["geometry"]["coordinates"] =
+                    serde_json::json!([[[0, 0], [1, 1], [1, 0], [0, 1], [0, 0]]]);
+            }),
+            "self-intersecting",
+        ),
+        (
+            edit(&|w| {
+                w["features"][area]["geometry"]["coordinates"] =
+                    serde_json::json!([[[0, 0], [1, 1], [0, 0]]]);
+            }),
+            "degenerate",
+        ),
+        (
+            edit(&|w| {
+                w["features"][depot]["geometry"]["coordinates"] = serde_json::json!([100.0, 10.0]);
+            }),
+            "not strictly inside the area",
+        ),
+        (
+            edit(&|w| {
+                let s = w["features"][sensor].clone();
+                w["features"].as_array_mut().unwrap().push(s);
+            }),
+            "duplicate location",
+        ),
+        (
+            edit(&|w| {
+                let d = w["features"][depot].clone();
+                w["features"].as_array_mut().unwrap().push(d);
+            }),
+            "duplicate name",
+        ),
+        (
+            edit(&|w| {
+                w["features"][sensor]["properties"]["battery"] = serde_json::json!(150);
+            }),
+            "battery",
+        ),
+        (
+            edit(&|w| {
+                w["aqmaps"]["move_length"] = serde_json::json!(-1);
+            }),
+            "move_length",
+        ),
+        ("{\"type\": \"FeatureCollection\", \"features\": [".into(), "not valid JSON"),
+    ];
+    // A depot inside a zone: put it on a zone's first vertex.
+    let zone = first(&v, "no-fly");
+    let corner = v["features"][zone]["geometry"]["coordinates"][0][0].clone();
+    let mut cases = cases;
+    if corner.is_array() {
+        cases.push((
+            edit(&|w| w["features"][depot]["geometry"]["coordinates"] = corner.clone()),
+            "no-fly zone",
+        ));
+    }
+    for (k, (text, expected)) in cases.iter().enumerate() {
+        let path = tmp.path().join(format!("bad-{k}.geojson"));
+        std::fs::write(&path, text).unwrap();
+        let out = tmp.path().join(format!("out-{k}"));
+        let (c, e) = fleet(&path, &out, &[]);
+        assert_eq!(c, 2, "case {k} ({expected}): {e}");
+        assert_eq!(e.trim().lines().count(), 1, "case {k}: one line: {e}");
+        assert!(e.contains(expected), "case {k}: {e:?} should say {expected:?}");
+        assert!(e.contains("bad world"), "{e}");
+        assert!(!out.exists(), "case {k}: an output directory was written");
+    }
+    // A missing world file, and an output directory that is not a plan.
+    let (c, e) = fleet(&tmp.path().join("missing.geojson"), &tmp.path().join("o"), &[]);
+    assert_eq!(c, 2, "{e}");
+    let good_path = tmp.path().join("good.geojson");
+    std::fs::write(&good_path, &good).unwrap();
+    let busy = tmp.path().join("busy");
+    std::fs::create_dir(&busy).unwrap();
+    std::fs::write(busy.join("notes.txt"), "mine").unwrap();
+    let (c, e) = fleet(&good_path, &busy, &["--effort", "fast"]);
+    assert_eq!(c, 2, "{e}");
+    assert!(e.contains("not a plan directory"), "{e}");
+    assert_eq!(std::fs::read_to_string(busy.join("notes.txt")).unwrap(), "mine");
+}
+
+/// The campus day as a world: one sortie, the same flight as `fly`.
+#[test]
+fn the_campus_as_a_world_is_one_sortie_equal_to_fly() {
+    let Some(web) = webserver() else { return };
+    if !slow_tests_enabled() {
+        eprintln!("note: campus-as-world suite skipped (set AQMAPS_SLOW_TESTS=1)");
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let days: Vec<String> = [2020, 2021]
+        .iter()
+        .flat_map(|y| (1..=12).map(move |m| format!("{y}-{m:02}-{m:02}")))
+        .collect();
+    use rayon::prelude::*;
+    days.par_iter().for_each(|day| {
+        let dir = tmp.path().join(day);
+        std::fs::create_dir_all(&dir).unwrap();
+        let world = dir.join("world.geojson");
+        let start = "55.9444,-3.1878";
+        let o = aqmaps()
+            .args(["world", "--date", day, "--start", start, "--data"])
+            .arg(&web)
+            .arg("-o")
+            .arg(&world)
+            .output()
+            .unwrap();
+        assert_eq!(code(&o), 0, "{day}: {}", stderr(&o));
+        let fly = dir.join("fly");
+        std::fs::create_dir(&fly).unwrap();
+        let o = aqmaps()
+            .args(["fly", "--date", day, "--start", start, "--data"])
+            .arg(&web)
+            .arg("--out")
+            .arg(&fly)
+            .output()
+            .unwrap();
+        assert!(code(&o) == 0 || code(&o) == 4, "{day}: {}", stderr(&o));
+        let plan = dir.join("plan");
+        let (c, e) = fleet(&world, &plan, &[]);
+        assert!(c == 0, "{day}: {e}");
+        let sorties: Vec<String> =
+            crate::util::files(&plan).into_iter().filter(|f| f.starts_with("sortie-")).collect();
+        assert_eq!(sorties, ["sortie-1.txt"], "{day}");
+        let (y, m, d) = (&day[0..4], &day[5..7], &day[8..10]);
+        let flown =
+            std::fs::read_to_string(fly.join(format!("flightpath-{d}-{m}-{y}.txt"))).unwrap();
+        let sortie = std::fs::read_to_string(plan.join("sortie-1.txt")).unwrap();
+        assert_eq!(sortie, flown, "{day}: the sortie is not fly's flight");
+        let w = aqmaps::source::load_world_file(&world).unwrap();
+        assert_good_plan(&w, &world, &plan);
+    });
+}
+
+/// city-400 and a generated 1,000-sensor city at the default effort.
+#[test]
+fn the_example_city_and_a_generated_thousand_are_legal_and_complete() {
+    if !slow_tests_enabled() {
+        eprintln!("note: big fleet worlds skipped (set AQMAPS_SLOW_TESTS=1)");
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    if let Some(city) = shared("worlds/city-400.geojson") {
+        let world = aqmaps::source::load_world_file(&city).unwrap();
+        let out = tmp.path().join("city-400");
+        let (c, e) = fleet(&city, &out, &[]);
+        assert_eq!(c, 0, "{e}");
+        assert_good_plan(&world, &city, &out);
+    }
+    let world = generate_city(&CityParams::new(1000, 1));
+    let path = world_file(tmp.path(), "city-1000.geojson", &world);
+    let out = tmp.path().join("city-1000");
+    let (c, e) = fleet(&path, &out, &["--effort", "fast"]);
+    assert!(c == 0 || c == 4, "{e}");
+    assert_good_plan(&world, &path, &out);
+}
+
+fn cases() -> u32 {
+    std::env::var("AQMAPS_PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(12)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
+
+    /// Random small worlds with several depots and a short move limit (so
+    /// days need several sorties): every plan passes the checker, every
+    /// sensor is read once or provably unreachable, no sortie is over the
+    /// limit, and the bound is below the total.
+    #[test]
+    fn random_small_worlds_give_legal_complete_plans(
+        sensors in 1usize..40,
+        seed in 0u64..10_000,
+        depots in 1usize..4,
+        limit in 30usize..150,
+    ) {
+        let world = generate_city(&CityParams { depots: Some(depots), ..CityParams::new(sensors, seed) })
+            .with_max_moves(limit);
+        let plan = plan_fleet(&world, &FleetConfig { seed, effort: Effort::Fast }, &|_, _| {}).unwrap();
+        let files = aqmaps::day::render(&plan, &world).unwrap();
+        let mut view = PlanFiles::new();
+        for (name, bytes) in &files {
+            view.insert(name.clone(), bytes.clone());
+        }
+        let r = check_plan(&view, &world);
+        prop_assert!(r.legal(), "{:?}", r.issues.first().map(|i| i.to_string()));
+        if limit == 150 {
+            prop_assert!(r.complete(), "{:?}", r.issues.first().map(|i| i.to_string()));
+        }
+        let mut reads = vec![0usize; world.sensors().len()];
+        for s in &plan.sorties {
+            prop_assert!(s.flight.moves().len() <= limit);
+            prop_assert!(s.flight.returned());
+            for m in s.flight.moves() {
+                if let Some(i) = m.read {
+                    reads[i] += 1;
+                }
+            }
+        }
+        for (i, &n) in reads.iter().enumerate() {
+            prop_assert!(n <= 1, "sensor {i} read {n} times");
+            if n == 0 {
+                // Unread: listed unreachable; the generator makes every
+                // sensor readable with 150 moves, so with a shorter limit
+                // a sensor may be too far, and then it must be listed.
+                prop_assert!(plan.unreachable.iter().any(|(k, _)| *k == i), "sensor {i} neither read nor listed");
+                if limit == 150 {
+                    prop_assert!(provably_unreachable(&world, i).is_some(), "sensor {i} left out");
+                }
+            }
+        }
+        if let Some(b) = plan.lower_bound {
+            prop_assert!(b <= plan.total_moves(), "bound {b} > {}", plan.total_moves());
+        }
+    }
+}
