@@ -32,7 +32,9 @@ pub const NEIGHBOURS: usize = 16;
 /// `d` takes about `(d − 0.65 r)/L` moves, not the `(d − 2r)/L` of the
 /// single-flight relaxation (city-400, 390 legs between consecutive reads
 /// of flown sorties: mean error under 0.04 moves, and within 0.15 moves of
-/// the mean for every distance from 1.5 to 5.5 moves).
+/// the mean for every distance from 1.5 to 5.5 moves). Routing city-400
+/// with other discounts flies longer days: 0.3 gave 868–875 moves over
+/// three seeds, 1.0 gave 887–991, 0.65 gives 860–869.
 pub const LEG_DISCOUNT: f64 = 0.65;
 
 /// The same for the first leg from a depot and the way back.

@@ -256,22 +256,19 @@ fn fly_route(world: &World, route: &Route, cfg: &PlanConfig) -> Result<Flown, Fl
     let limit = world.rules().max_moves();
     for widen in [1.0, 2.5] {
         let clip = clip_box(world, &sensors, depot, widen);
-        let sub = world.restricted(&sensors, clip);
+        // One flight with room beyond the limit: where it fits, the beam's
+        // layers are the same as with the real limit, and where it does
+        // not, it says by how much.
+        let sub = world.restricted(&sensors, clip).with_max_moves(limit + limit / 2);
         let planned = plan::plan_complete(&sub, depot, cfg)
             .map_err(|e| FleetError::Internal(e.to_string()))?;
-        if let Some(f) = planned {
-            return rebuild(world, depot, &f, &sensors).map(Flown::Fits);
-        }
-        // Over the limit? Fly it again with room to spare to see by how much.
-        let roomy = sub.with_max_moves(3 * limit);
-        let fast = PlanConfig { effort: Effort::Fast, ..*cfg };
-        if let Some(f) = plan::plan_complete(&roomy, depot, &fast)
-            .map_err(|e| FleetError::Internal(e.to_string()))?
-        {
-            return Ok(Flown::Over(f.moves().len().max(limit + 1)));
-        }
-        if clip.is_none() {
-            break;
+        match planned {
+            Some(f) if f.moves().len() <= limit => {
+                return rebuild(world, depot, &f, &sensors).map(Flown::Fits)
+            }
+            Some(f) => return Ok(Flown::Over(f.moves().len())),
+            None if clip.is_none() => break,
+            None => {}
         }
     }
     Ok(Flown::Fails)

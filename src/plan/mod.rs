@@ -247,6 +247,11 @@ fn order_cost(costs: &tour::Costs, order: &[usize]) -> f64 {
 const LONG_ORDER: usize = 64;
 /// See [`LONG_ORDER`].
 const RANKED: usize = 300;
+/// Orders longer than this (a campus day has 33 sensors) divide the
+/// refinement budgets by [`LONG_BUDGET_DIVISOR`] and halve the final beam.
+const LONG_BUDGET_ORDER: usize = 40;
+/// See [`LONG_BUDGET_ORDER`].
+const LONG_BUDGET_DIVISOR: usize = 2;
 
 /// Or-opt and 2-opt neighbours of `order` that the estimate says are at
 /// most `tau` worse, most promising first.
@@ -476,6 +481,16 @@ fn search_orders(
 /// costs with seeds derived from `seed`; the shortest flight wins (the
 /// first on ties, so more restarts never make a flight longer).
 fn restarts(ctx: &Ctx, sensors: &[usize], p: &Params, seed: u64) -> Option<Vec<Step>> {
+    // Long orders (fleet sorties) make every beam run and every ranked
+    // neighbour dearer: a smaller refinement budget and final beam.
+    let long = sensors.len() > LONG_BUDGET_ORDER;
+    let scaled = Params {
+        budget: p.budget / LONG_BUDGET_DIVISOR,
+        kick_budget: p.kick_budget / LONG_BUDGET_DIVISOR,
+        wide: p.wide / 2,
+        ..*p
+    };
+    let p = if long { &scaled } else { p };
     let mut best = search_orders(ctx, sensors, p, seed, 0.0);
     for r in 1..p.restarts as u64 {
         let sub = seed ^ r.wrapping_mul(0x9E37_79B9_7F4A_7C15);
