@@ -178,3 +178,147 @@ fn evaluate(
     total -= 2.0 * pi.iter().sum::<f64>();
     (total, degree, lasts)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Rect;
+    use crate::world::{Depot, Reading, Rules, Sensor, WorldParts};
+
+    fn world(sensors: &[(f64, f64)], depots: &[(f64, f64)]) -> World {
+        World::build(WorldParts {
+            sensors: sensors
+                .iter()
+                .enumerate()
+                .map(|(i, &(x, y))| Sensor {
+                    location: format!("s.n.{i}"),
+                    position: Point::new(x, y),
+                    battery: 50.0,
+                    reading: Reading::Value(1.0),
+                })
+                .collect(),
+            zones: vec![],
+            area: crate::geometry::Area::rect(Rect {
+                min_x: 0.0,
+                min_y: 0.0,
+                max_x: 0.02,
+                max_y: 0.02,
+            }),
+            rules: Rules::campus(),
+            depots: depots
+                .iter()
+                .enumerate()
+                .map(|(i, &(x, y))| Depot { name: format!("d{i}"), position: Point::new(x, y) })
+                .collect(),
+            name: None,
+            date: None,
+        })
+        .unwrap()
+    }
+
+    /// The cheapest plan of the relaxation by brute force: every way to
+    /// split the sensors into ordered sorties, each from its best depot.
+    fn brute_force(world: &World) -> f64 {
+        let r = world.rules();
+        let (l, rr, rho) = (r.move_length(), r.read_range(), r.return_range());
+        let moves = |len: f64| if len <= 0.0 { 0.0 } else { (len / l).ceil() };
+        let pts: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
+        let sortie = |seq: &[usize]| -> f64 {
+            world
+                .depots()
+                .iter()
+                .map(|d| {
+                    let mut c = moves(d.position.dist(pts[seq[0]]) - rr).max(1.0);
+                    for w in seq.windows(2) {
+                        c += moves(pts[w[0]].dist(pts[w[1]]) - 2.0 * rr).max(1.0);
+                    }
+                    c + moves(pts[seq[seq.len() - 1]].dist(d.position) - rr - rho)
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        // Every permutation, cut into consecutive sorties at every subset
+        // of the gaps.
+        fn permute(v: &mut Vec<usize>, k: usize, f: &mut dyn FnMut(&[usize])) {
+            if k == v.len() {
+                f(v);
+                return;
+            }
+            for i in k..v.len() {
+                v.swap(k, i);
+                permute(v, k + 1, f);
+                v.swap(k, i);
+            }
+        }
+        let n = pts.len();
+        let mut best = f64::INFINITY;
+        let mut order: Vec<usize> = (0..n).collect();
+        permute(&mut order, 0, &mut |p| {
+            for cuts in 0..(1u32 << (n - 1)) {
+                let mut total = 0.0;
+                let mut start = 0;
+                for gap in 0..n {
+                    if gap == n - 1 || cuts & (1 << gap) != 0 {
+                        total += sortie(&p[start..=gap]);
+                        start = gap + 1;
+                    }
+                }
+                best = best.min(total);
+            }
+        });
+        best
+    }
+
+    #[test]
+    fn on_tiny_worlds_the_bound_is_at_most_the_relaxation_optimum() {
+        let layouts: [(&[(f64, f64)], &[(f64, f64)]); 4] = [
+            (&[(0.005, 0.005)], &[(0.001, 0.001)]),
+            (&[(0.005, 0.005), (0.006, 0.005), (0.015, 0.015)], &[(0.004, 0.004), (0.016, 0.016)]),
+            (
+                &[(0.002, 0.003), (0.003, 0.002), (0.010, 0.010), (0.011, 0.012), (0.018, 0.002)],
+                &[(0.001, 0.001), (0.012, 0.011)],
+            ),
+            (
+                &[
+                    (0.0101, 0.01),
+                    (0.0104, 0.0101),
+                    (0.0107, 0.0099),
+                    (0.011, 0.01),
+                    (0.0113, 0.0102),
+                ],
+                &[(0.0095, 0.0095)],
+            ),
+        ];
+        for (sensors, depots) in layouts {
+            let w = world(sensors, depots);
+            let read: Vec<usize> = (0..sensors.len()).collect();
+            let costs = Costs::new(&w);
+            let b = lower_bound(&w, &costs, &read) as f64;
+            let opt = brute_force(&w);
+            assert!(b <= opt + 1e-9, "bound {b} > optimum {opt} for {sensors:?}");
+            assert!(b >= 0.5 * opt, "bound {b} is far below the optimum {opt}: {sensors:?}");
+        }
+    }
+
+    #[test]
+    fn the_bound_never_exceeds_a_planned_day() {
+        let w = world(
+            &[
+                (0.002, 0.003),
+                (0.004, 0.002),
+                (0.010, 0.010),
+                (0.011, 0.012),
+                (0.018, 0.002),
+                (0.017, 0.017),
+            ],
+            &[(0.001, 0.001), (0.012, 0.011)],
+        );
+        let plan = crate::fleet::plan_fleet(
+            &w,
+            &crate::fleet::FleetConfig { seed: 1, effort: crate::plan::Effort::Fast },
+            &|_, _| {},
+        )
+        .unwrap();
+        assert!(plan.unreachable.is_empty());
+        assert!(plan.lower_bound.unwrap() <= plan.total_moves());
+    }
+}

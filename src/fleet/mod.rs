@@ -236,6 +236,10 @@ fn clip_box(world: &World, sensors: &[usize], depot: Point, widen: f64) -> Optio
     }
 }
 
+/// A sensor moved out of routes that did not fit more often than this
+/// gets a sortie of its own (see `fly_until_fit`).
+const MAX_MOVES_OUT: usize = 3;
+
 /// How a route's flight came out.
 enum Flown {
     /// Read every sensor and returned within the move limit.
@@ -308,6 +312,9 @@ fn fly_until_fit(
     let limit = world.rules().max_moves() as f64;
     let mut dropped = Vec::new();
     let counter = std::sync::atomic::AtomicUsize::new(0);
+    // How often each sensor was moved out of a route that did not fit: a
+    // sensor moved too often gets a sortie of its own, so repairs end.
+    let mut moved: rustc_hash::FxHashMap<usize, usize> = Default::default();
     loop {
         flown.resize(solver.slots(), None);
         let jobs: Vec<(usize, Route)> = (0..solver.slots())
@@ -372,6 +379,12 @@ fn fly_until_fit(
         stats.sensors_moved += pending.len();
         pending.sort_unstable();
         for s in pending {
+            let times = moved.entry(s).or_insert(0);
+            *times += 1;
+            if *times > MAX_MOVES_OUT {
+                dropped.push(s);
+                continue;
+            }
             match solver.insert_cheapest(s) {
                 Some(k) => {
                     if k < flown.len() {

@@ -56,6 +56,13 @@ pub struct BeamConfig {
 /// heads home rather than wandering once every sensor is read.
 const RETURN_WEIGHT: f64 = 1.05;
 
+/// The extra weight `h` gives the leg being flown, over its estimate.
+const LEG_EXTRA: f64 = 0.05;
+
+/// Orders with a leg of more estimated moves than this weigh every later
+/// leg by `1 + LEG_EXTRA` too (see `Estimates::new`).
+const LONG_LEG: f64 = 30.0;
+
 /// Estimated moves between reading one sensor and reading the next, `d`
 /// apart.
 pub fn leg_estimate(rules: &Rules, d: f64) -> f64 {
@@ -104,8 +111,18 @@ impl<'a> Estimates<'a> {
             // looks closer to done than one that has read it, and the beam
             // never reads it.
             suffix[m - 1] = RETURN_WEIGHT * ret_estimate(graph.between(order[m - 1], start_target));
+            let legs: Vec<f64> =
+                (0..m - 1).map(|k| leg_estimate(graph.between(order[k], order[k + 1]))).collect();
+            // `h` weighs the leg being flown by 1.05 (see there); where a
+            // later leg is long, reading would raise `h` by 5 % of that leg
+            // and a drone hovering beside the sensor would look closer to
+            // done than one that read it (seen with legs of 50 moves in a
+            // city). Such orders weigh the later legs alike. No campus leg
+            // is that long (the area's diagonal is under 30 moves), so
+            // single flights there are unchanged.
+            let weight = if legs.iter().any(|&l| l > LONG_LEG) { 1.0 + LEG_EXTRA } else { 1.0 };
             for k in (0..m - 1).rev() {
-                suffix[k] = leg_estimate(graph.between(order[k], order[k + 1])) + suffix[k + 1];
+                suffix[k] = weight * legs[k] + suffix[k + 1];
             }
         }
         let mut by_x: Vec<(f64, usize)> =
@@ -143,7 +160,7 @@ impl<'a> Estimates<'a> {
         if next < self.order.len() {
             let d = self.graph.to_target(self.world, pos, self.order[next]);
             let x = (d - rules.read_range()) / rules.move_length();
-            x.max(1.0) + 0.05 * x.max(0.0) + self.suffix[next] - self.saved(next, mask)
+            x.max(1.0) + LEG_EXTRA * x.max(0.0) + self.suffix[next] - self.saved(next, mask)
         } else {
             let d = self.graph.to_target(self.world, pos, self.start_target);
             ((d - rules.return_range()) / rules.move_length()).max(0.0) * RETURN_WEIGHT
@@ -335,6 +352,35 @@ mod tests {
             assert_eq!(steps.iter().filter(|(_, r)| r.is_some()).count(), 1);
             // Straight there and back: about 2 × 0.0066 / 0.0003 moves.
             assert!(steps.len() <= 46, "width {width}: {} moves", steps.len());
+        }
+    }
+
+    /// Two sensors 50 moves apart, the depot between them off to one side:
+    /// reading the first raised `h` by 5 % of the long leg after it, so the
+    /// beam hovered beside the first sensor until it ran out of moves (a
+    /// fleet sortie then failed, and a single flight fell back to the
+    /// greedy flier: 111 moves instead of 110).
+    #[test]
+    fn a_long_leg_after_a_read_does_not_stop_the_beam_reading() {
+        let sensor = |x: f64, y: f64, k: usize| Sensor {
+            location: format!("s.n.{k}"),
+            position: Point::new(x, y),
+            battery: 50.0,
+            reading: Reading::Value(1.0),
+        };
+        let area = crate::geometry::Rect { min_x: 0.0, min_y: 0.0, max_x: 0.02, max_y: 0.02 };
+        let world =
+            World::new(vec![sensor(0.018, 0.002, 0), sensor(0.017, 0.017, 1)], vec![], area)
+                .unwrap();
+        let start = Point::new(0.012, 0.011);
+        let targets = [world.sensors()[0].position, world.sensors()[1].position, start];
+        let graph = Geodesic::new(Kind::Planning, &world, &targets);
+        for order in [[0, 1], [1, 0]] {
+            let est = Estimates::new(&world, &graph, &order, 2);
+            let cfg = BeamConfig { width: 6, cell: 2e-5, max_moves: MAX_MOVES };
+            let steps = search(&est, start, &cfg).expect("a flight");
+            assert_eq!(steps.iter().filter(|(_, r)| r.is_some()).count(), 2);
+            assert!(steps.len() <= 112, "{order:?}: {} moves", steps.len());
         }
     }
 }
