@@ -270,7 +270,8 @@ mod tests {
 
     #[test]
     fn on_tiny_worlds_the_bound_is_at_most_the_relaxation_optimum() {
-        let layouts: [(&[(f64, f64)], &[(f64, f64)]); 4] = [
+        type Layout<'a> = (&'a [(f64, f64)], &'a [(f64, f64)]);
+        let layouts: [Layout; 4] = [
             (&[(0.005, 0.005)], &[(0.001, 0.001)]),
             (&[(0.005, 0.005), (0.006, 0.005), (0.015, 0.015)], &[(0.004, 0.004), (0.016, 0.016)]),
             (
