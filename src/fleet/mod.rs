@@ -71,25 +71,30 @@ struct Knobs {
 
 impl Knobs {
     fn of(effort: Effort) -> Knobs {
+        // Routes are first capped a little under the limit: flights come
+        // out within a few percent of their estimates, either way (city-400
+        // and a generated 1,000: 0.95 left no route to repair at the
+        // default effort; 0.92 flew 36 more moves on the 1,000).
+        let cap_share = 0.95;
         match effort {
             Effort::Fast => Knobs {
-                rounds_per_sensor: 20.0,
+                rounds_per_sensor: 100.0,
                 removed: 10,
-                cap_share: 0.95,
+                cap_share,
                 passes: 0,
                 flight: Effort::Fast,
             },
             Effort::Default => Knobs {
                 rounds_per_sensor: 200.0,
                 removed: 10,
-                cap_share: 0.95,
-                passes: 1,
+                cap_share,
+                passes: 0,
                 flight: Effort::Default,
             },
             Effort::Max => Knobs {
                 rounds_per_sensor: 1000.0,
                 removed: 10,
-                cap_share: 0.95,
+                cap_share,
                 passes: 3,
                 flight: Effort::Default,
             },
