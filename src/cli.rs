@@ -1,6 +1,7 @@
 //! The command line: the team's positional form
 //! `aqmaps DD MM YYYY LATITUDE LONGITUDE SEED PORT` and the subcommands
-//! `fly`, `check`, `batch` and `serve`.
+//! `fly`, `check`, `batch`, `serve`, `export`, `render`, `view`, `world` and
+//! `fleet`.
 //!
 //! This is the only module that knows clap. It lowers arguments into the
 //! library's plain config types, runs the job, prints to stdout/stderr and

@@ -4,8 +4,12 @@
 //! [`world::World`]; [`plan::plan`] computes a [`flight::Flight`] (pure
 //! computation, no I/O); [`check`] verifies it independently; [`report`]
 //! renders the move log and the GeoJSON map into bytes, which the binary
-//! writes. [`generate`] makes synthetic city worlds for tests and
-//! benchmarks. See ARCHITECTURE.md for the map of the code.
+//! writes. A fleet day takes the same road: a world file is a
+//! [`world::World`] with depots; [`fleet::plan_fleet`] plans its sorties
+//! (each a flight of the same planner), [`check::check_plan`] referees the
+//! plan directory, and [`day`] writes it. [`generate`] makes synthetic city
+//! worlds for tests and benchmarks. See ARCHITECTURE.md for the map of the
+//! code.
 #![warn(missing_docs)]
 
 pub mod batch;
