@@ -389,14 +389,24 @@ fn search_orders(
     // With `noise` > 0 the pool is built on randomly perturbed costs, so
     // different seeds explore different orders (used by restarts).
     let rules = ctx.world.rules();
+    // Long orders (fleet sorties, where sensors are dense) price a leg as
+    // flown sorties do, `(d − 0.65 r)/L`, not `(d − 2r)/L`: a constant per
+    // leg changes no tour, but the floor of one move does, and dense
+    // sensors sit right at it (see `fleet::costs::LEG_DISCOUNT`; city-400
+    // and a generated 300 over three seeds: 4,400 moves against 4,428).
+    let long = sensors.len() > LONG_BUDGET_ORDER;
+    let leg = |d: f64| {
+        if long {
+            ((d - crate::fleet::costs::LEG_DISCOUNT * rules.read_range()) / rules.move_length())
+                .max(1.0)
+        } else {
+            beam::leg_estimate(rules, d)
+        }
+    };
     let node_costs = tour::Costs::new(sensors.len() + 1, |i, j| {
         use rand::Rng;
         let d = ctx.graph.between(target(i), target(j));
-        let c = if i == 0 || j == 0 {
-            beam::ret_estimate(rules, d)
-        } else {
-            beam::leg_estimate(rules, d)
-        };
+        let c = if i == 0 || j == 0 { beam::ret_estimate(rules, d) } else { leg(d) };
         if noise > 0.0 {
             c * (1.0 + noise * rng.gen_range(-1.0..1.0))
         } else {
@@ -412,7 +422,7 @@ fn search_orders(
         if i == 0 || j == 0 {
             beam::ret_estimate(rules, d)
         } else {
-            beam::leg_estimate(rules, d)
+            leg(d)
         }
     });
     let mut flown: Vec<(usize, Vec<usize>)> = Vec::new();
