@@ -15,7 +15,9 @@
 pub mod batch;
 pub mod check;
 pub mod cli;
+pub mod crew;
 pub mod day;
+pub mod dayplan;
 pub mod error;
 pub mod export;
 pub mod fleet;
