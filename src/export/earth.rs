@@ -11,11 +11,13 @@
 //! - **Confinement area**: one Placemark, an unfilled Polygon (an outline).
 //!
 //! So a day with N sensors and Z zones has N + 1 + Z + 1 Placemarks, of
-//! which N + 1 are the sensors and the flight.
+//! which N + 1 are the sensors and the flight. A fleet sortie's file is the
+//! same with the [`Scope`] of the sortie: the sensors it reads and the
+//! zones near it. The whole fleet day ([`render_day`]) has *Sensors*, one
+//! folder per sortie, *Depots*, *No-fly zones* and *Area*.
 
 use std::collections::{BTreeSet, HashMap};
 
-use chrono::{Datelike, NaiveDate};
 use kml::types::{
     AltitudeMode, Coord, Element, Folder, Geometry, Icon, IconStyle, LineString, LineStyle,
     LinearRing, Placemark, Point as KmlPoint, PolyStyle, Polygon, Style,
@@ -23,7 +25,8 @@ use kml::types::{
 use kml::{Kml, KmlDocument, KmlWriter};
 use quick_xml::events::{BytesDecl, Event};
 
-use super::{ExportOptions, Route};
+use super::{ExportOptions, Route, Scope};
+use crate::dayplan::DayPlan;
 use crate::geometry::Point;
 use crate::world::{Reading, World};
 
@@ -31,6 +34,8 @@ use crate::world::{Reading, World};
 pub const KML_NAMESPACE: &str = "http://www.opengis.net/kml/2.2";
 /// The icon every sensor marker uses (tinted with the marker colour).
 pub const SENSOR_ICON: &str = "https://maps.google.com/mapfiles/kml/shapes/placemark_circle.png";
+/// The icon of a depot in the day's KML.
+pub const DEPOT_ICON: &str = "https://maps.google.com/mapfiles/kml/shapes/heliport.png";
 
 /// `#rrggbb` → KML `aabbggrr` with the given alpha.
 pub fn kml_colour(rgb: &str, alpha: u8) -> String {
@@ -84,16 +89,23 @@ fn marker_style_id(colour: &str) -> String {
     format!("marker-{}", colour.trim_start_matches('#'))
 }
 
-/// Renders the KML document.
+/// Renders the KML document of one flight, with the zones and sensors of
+/// `scope`, titled `title`.
 pub fn render(
     route: &Route,
     world: &World,
-    date: NaiveDate,
+    scope: &Scope,
+    title: &str,
     options: &ExportOptions,
 ) -> Result<Vec<u8>, String> {
-    let title = format!("aqmaps flight {:02}-{:02}-{:04}", date.day(), date.month(), date.year());
+    let mut read = vec![false; world.sensors().len()];
+    for i in route.legs.iter().filter_map(|l| l.read) {
+        if let Some(r) = read.get_mut(i) {
+            *r = true;
+        }
+    }
     let mut elements: Vec<Kml> = vec![
-        Kml::Element(text("name", title)),
+        Kml::Element(text("name", title.to_string())),
         Kml::Element(text(
             "description",
             format!(
@@ -102,16 +114,47 @@ pub fn render(
                 route.start.y,
                 route.start.x,
                 options.altitude_m,
-                world.sensors().iter().enumerate().filter(|(i, _)| route.was_read(*i)).count(),
-                world.sensors().len()
+                scope.sensors.iter().filter(|&&i| read[i]).count(),
+                scope.sensors.len()
             ),
         )),
     ];
 
     // Styles: one per marker colour in use, then the flight, zones and area.
-    let markers: Vec<_> =
-        world.sensors().iter().enumerate().map(|(i, s)| s.marker(route.was_read(i))).collect();
-    let colours: BTreeSet<&str> = markers.iter().map(|m| m.colour()).collect();
+    marker_styles(world, &scope.sensors, &read, &mut elements);
+    elements.push(Kml::Style(Style {
+        line: Some(LineStyle {
+            color: kml_colour("#0050ff", 0xff),
+            width: 3.0,
+            ..Default::default()
+        }),
+        ..style("flight".into())
+    }));
+    area_and_zone_styles(&mut elements);
+    elements.push(sensors_folder(world, &scope.sensors, &read));
+
+    let line = LineString {
+        coords: route.positions().iter().map(|&p| coord(p, Some(options.altitude_m))).collect(),
+        altitude_mode: AltitudeMode::RelativeToGround,
+        ..Default::default()
+    };
+    elements.push(folder(
+        "Flight",
+        vec![placemark(
+            format!("Flight ({} moves)", route.legs.len()),
+            None,
+            "flight",
+            Geometry::LineString(line),
+        )],
+    ));
+
+    zones_and_area(world, &scope.zones, "Confinement area", &mut elements);
+    document(elements)
+}
+
+fn marker_styles(world: &World, sensors: &[usize], read: &[bool], elements: &mut Vec<Kml>) {
+    let colours: BTreeSet<&str> =
+        sensors.iter().map(|&i| world.sensors()[i].marker(read[i]).colour()).collect();
     for c in &colours {
         elements.push(Kml::Style(Style {
             icon: Some(IconStyle {
@@ -122,14 +165,9 @@ pub fn render(
             ..style(marker_style_id(c))
         }));
     }
-    elements.push(Kml::Style(Style {
-        line: Some(LineStyle {
-            color: kml_colour("#0050ff", 0xff),
-            width: 3.0,
-            ..Default::default()
-        }),
-        ..style("flight".into())
-    }));
+}
+
+fn area_and_zone_styles(elements: &mut Vec<Kml>) {
     elements.push(Kml::Style(Style {
         line: Some(LineStyle {
             color: kml_colour("#ff0000", 0xff),
@@ -148,20 +186,21 @@ pub fn render(
         poly: Some(PolyStyle { fill: false, outline: true, ..Default::default() }),
         ..style("confinement".into())
     }));
+}
 
-    let sensors = world
-        .sensors()
+fn sensors_folder(world: &World, sensors: &[usize], read: &[bool]) -> Kml {
+    let placemarks = sensors
         .iter()
-        .zip(&markers)
-        .enumerate()
-        .map(|(i, (s, m))| {
+        .map(|&i| {
+            let s = &world.sensors()[i];
+            let m = s.marker(read[i]);
             let reading = match &s.reading {
                 Reading::Value(v) => v.to_string(),
                 Reading::Missing(t) => t.clone(),
             };
             let description = format!(
                 "{}; reading {reading}; battery {} %; marker {}{}",
-                if route.was_read(i) { "read" } else { "not visited" },
+                if read[i] { "read" } else { "not visited" },
                 s.battery,
                 m.colour(),
                 m.symbol().map_or(String::new(), |sym| format!(" ({sym})")),
@@ -174,27 +213,14 @@ pub fn render(
             )
         })
         .collect();
-    elements.push(folder("Sensors", sensors));
+    folder("Sensors", placemarks)
+}
 
-    let line = LineString {
-        coords: route.positions().iter().map(|&p| coord(p, Some(options.altitude_m))).collect(),
-        altitude_mode: AltitudeMode::RelativeToGround,
-        ..Default::default()
-    };
-    elements.push(folder(
-        "Flight",
-        vec![placemark(
-            format!("Flight ({} moves)", route.legs.len()),
-            None,
-            "flight",
-            Geometry::LineString(line),
-        )],
-    ));
-
-    let zones = world
-        .zones()
+fn zones_and_area(world: &World, zones: &[usize], area_name: &str, elements: &mut Vec<Kml>) {
+    let zones = zones
         .iter()
-        .map(|z| {
+        .map(|&i| {
+            let z = &world.zones()[i];
             placemark(
                 z.name.clone(),
                 Some("no-fly zone".into()),
@@ -207,15 +233,115 @@ pub fn render(
 
     let outline = world.area().outline();
     elements.push(folder(
-        "Confinement area",
+        area_name,
         vec![placemark(
-            "Confinement area".into(),
+            area_name.into(),
             Some("the drone must stay strictly inside".into()),
             "confinement",
             Geometry::Polygon(draped(ring(&outline))),
         )],
     ));
+}
 
+/// The whole fleet day as one KML document: a folder *Sensors* (every
+/// sensor in its marker colour), one folder per sortie (`Sortie K from
+/// DEPOT (N moves)`, its route at the mission altitude in the sortie's map
+/// colour), *Depots*, *No-fly zones* and *Area*.
+pub fn render_day(
+    day: &DayPlan,
+    world: &World,
+    options: &ExportOptions,
+) -> Result<Vec<u8>, String> {
+    let title = match (world.name(), world.date()) {
+        (Some(n), Some(d)) => format!("aqmaps fleet day: {n}, {d}"),
+        (Some(n), None) => format!("aqmaps fleet day: {n}"),
+        (None, Some(d)) => format!("aqmaps fleet day {d}"),
+        (None, None) => "aqmaps fleet day".to_string(),
+    };
+    let read_by = day.read_by(world.sensors().len());
+    let read: Vec<bool> = read_by.iter().map(Option::is_some).collect();
+    let mut elements: Vec<Kml> = vec![
+        Kml::Element(text("name", title)),
+        Kml::Element(text(
+            "description",
+            format!(
+                "{} sorties, {} moves in all, at {} m above their depots; {} of {} sensors read.",
+                day.sorties.len(),
+                day.total_moves(),
+                options.altitude_m,
+                read.iter().filter(|&&r| r).count(),
+                world.sensors().len()
+            ),
+        )),
+    ];
+    let all: Vec<usize> = (0..world.sensors().len()).collect();
+    marker_styles(world, &all, &read, &mut elements);
+    for (k, colour) in crate::render::SORTIE_COLOURS.iter().enumerate() {
+        elements.push(Kml::Style(Style {
+            line: Some(LineStyle {
+                color: kml_colour(colour, 0xff),
+                width: 3.0,
+                ..Default::default()
+            }),
+            ..style(format!("sortie-colour-{k}"))
+        }));
+    }
+    elements.push(Kml::Style(Style {
+        icon: Some(IconStyle {
+            color: kml_colour("#000000", 0xff),
+            icon: Icon { href: DEPOT_ICON.into(), attrs: HashMap::new() },
+            ..Default::default()
+        }),
+        ..style("depot".into())
+    }));
+    area_and_zone_styles(&mut elements);
+    elements.push(sensors_folder(world, &all, &read));
+    for s in &day.sorties {
+        let depot = &world.depots()[s.depot].name;
+        let line = LineString {
+            coords: s
+                .route
+                .positions()
+                .iter()
+                .map(|&p| coord(p, Some(options.altitude_m)))
+                .collect(),
+            altitude_mode: AltitudeMode::RelativeToGround,
+            ..Default::default()
+        };
+        let colour = (s.number - 1) % crate::render::SORTIE_COLOURS.len();
+        elements.push(folder(
+            &format!("Sortie {} from {depot} ({} moves)", s.number, s.moves()),
+            vec![placemark(
+                format!("Sortie {}", s.number),
+                Some(format!(
+                    "{} moves from {depot}; reads {} sensors",
+                    s.moves(),
+                    s.reads().len()
+                )),
+                &format!("sortie-colour-{colour}"),
+                Geometry::LineString(line),
+            )],
+        ));
+    }
+    let depots = world
+        .depots()
+        .iter()
+        .map(|d| {
+            placemark(
+                d.name.clone(),
+                Some("depot: sorties take off and land here".into()),
+                "depot",
+                Geometry::Point(KmlPoint::new(d.position.x, d.position.y, None)),
+            )
+        })
+        .collect();
+    elements.push(folder("Depots", depots));
+    let zones: Vec<usize> = (0..world.zones().len()).collect();
+    zones_and_area(world, &zones, "Area", &mut elements);
+    document(elements)
+}
+
+fn document(elements: Vec<Kml>) -> Result<Vec<u8>, String> {
     let document = Kml::KmlDocument(KmlDocument {
         attrs: HashMap::from([("xmlns".to_string(), KML_NAMESPACE.to_string())]),
         elements: vec![Kml::Document { attrs: HashMap::new(), elements }],

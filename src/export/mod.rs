@@ -81,6 +81,17 @@ impl Format {
     }
 }
 
+impl Format {
+    /// The file extension: `plan`, `waypoints` or `kml`.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Plan => "plan",
+            Format::Waypoints => "waypoints",
+            Format::Kml => "kml",
+        }
+    }
+}
+
 /// Which flight positions become mission waypoints.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum WaypointSelection {
@@ -255,6 +266,66 @@ pub fn mission_conflicts(
     out
 }
 
+/// What of the world a mission file shows besides the route: the no-fly
+/// zones (its exclusion fences, or the KML's zones) and the sensors (the
+/// KML's markers). A single flight shows the whole world; a fleet sortie
+/// shows the zones near it and the sensors it reads ([`Scope::near`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Scope {
+    /// Zone indices into the world's zones, in world order.
+    pub zones: Vec<usize>,
+    /// Sensor indices into the world's sensors, in world order.
+    pub sensors: Vec<usize>,
+}
+
+/// How far around a sortie's bounding box a zone counts as near it, in
+/// moves (see [`Scope::near`]).
+pub const NEAR_MOVES: f64 = 5.0;
+
+impl Scope {
+    /// Every zone and every sensor of `world`.
+    pub fn whole(world: &World) -> Scope {
+        Scope {
+            zones: (0..world.zones().len()).collect(),
+            sensors: (0..world.sensors().len()).collect(),
+        }
+    }
+
+    /// The zones whose bounding box meets the route's bounding box grown by
+    /// [`NEAR_MOVES`] moves on every side, and the sensors the route reads.
+    /// Every zone a move of the route could touch is among them (a move
+    /// stays inside the route's box), and so is any zone within five moves
+    /// of it, so a drone that drifts off its path still meets the fences
+    /// that matter, while a 2,000-zone city does not load 2,000 fences
+    /// into every sortie.
+    pub fn near(route: &Route, world: &World) -> Scope {
+        let margin = NEAR_MOVES * world.rules().move_length();
+        let pts = route.positions();
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        for p in &pts {
+            x0 = x0.min(p.x);
+            y0 = y0.min(p.y);
+            x1 = x1.max(p.x);
+            y1 = y1.max(p.y);
+        }
+        let (x0, y0, x1, y1) = (x0 - margin, y0 - margin, x1 + margin, y1 + margin);
+        let zones = world
+            .zones()
+            .iter()
+            .enumerate()
+            .filter(|(_, z)| {
+                let (a, b) = (z.polygon.bbox_min(), z.polygon.bbox_max());
+                a.x <= x1 && b.x >= x0 && a.y <= y1 && b.y >= y0
+            })
+            .map(|(i, _)| i)
+            .collect();
+        let mut sensors: Vec<usize> = route.legs.iter().filter_map(|l| l.read).collect();
+        sensors.sort_unstable();
+        sensors.dedup();
+        Scope { zones, sensors }
+    }
+}
+
 /// Renders `route` over `world` in `format` for the flight of `date`.
 pub fn render(
     format: Format,
@@ -263,17 +334,60 @@ pub fn render(
     date: NaiveDate,
     options: &ExportOptions,
 ) -> Result<Vec<u8>, String> {
+    let title = format!("aqmaps flight {:02}-{:02}-{:04}", date.day(), date.month(), date.year());
+    render_scoped(format, route, world, &Scope::whole(world), &title, options)
+}
+
+/// Renders `route` in `format` with what `scope` keeps of `world`; `title`
+/// names the KML document.
+pub fn render_scoped(
+    format: Format,
+    route: &Route,
+    world: &World,
+    scope: &Scope,
+    title: &str,
+    options: &ExportOptions,
+) -> Result<Vec<u8>, String> {
     options.validate()?;
     match format {
         Format::Plan => {
-            let plan = PlanFile::build(route, world, options);
+            let plan = PlanFile::build_scoped(route, world, scope, options);
             let mut bytes = serde_json::to_vec_pretty(&plan).map_err(|e| e.to_string())?;
             bytes.push(b'\n');
             Ok(bytes)
         }
         Format::Waypoints => Ok(wpl::render(route, options).into_bytes()),
-        Format::Kml => earth::render(route, world, date, options),
+        Format::Kml => earth::render(route, world, scope, title, options),
     }
+}
+
+/// A fleet day's mission files: for every sortie `sortie-K.plan`,
+/// `sortie-K.waypoints` or `sortie-K.kml` (each format of `formats`, with
+/// [`Scope::near`] of the sortie), then `day.kml`, the whole day with a
+/// folder per sortie. Names and bytes, in that order.
+pub fn day_files(
+    day: &crate::dayplan::DayPlan,
+    world: &World,
+    formats: &[Format],
+    options: &ExportOptions,
+) -> Result<Vec<(String, Vec<u8>)>, String> {
+    options.validate()?;
+    let mut out = Vec::new();
+    for s in &day.sorties {
+        let scope = Scope::near(&s.route, world);
+        let title = format!(
+            "aqmaps sortie {} from {} ({} moves)",
+            s.number,
+            world.depots()[s.depot].name,
+            s.moves()
+        );
+        for &f in formats {
+            let bytes = render_scoped(f, &s.route, world, &scope, &title, options)?;
+            out.push((format!("sortie-{}.{}", s.number, f.extension()), bytes));
+        }
+    }
+    out.push(("day.kml".to_string(), earth::render_day(day, world, options)?));
+    Ok(out)
 }
 
 /// Renders a job's flight in `format` with the default altitude and

@@ -19,7 +19,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{
-    acceptance_radius, clockwise, ExportOptions, Route, MAV_CMD_NAV_RETURN_TO_LAUNCH,
+    acceptance_radius, clockwise, ExportOptions, Route, Scope, MAV_CMD_NAV_RETURN_TO_LAUNCH,
     MAV_CMD_NAV_TAKEOFF, MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL_RELATIVE_ALT,
 };
 use crate::geometry::Point;
@@ -160,8 +160,19 @@ fn fence(inclusion: bool, ring: &[Point]) -> FencePolygon {
 }
 
 impl PlanFile {
-    /// The plan for `route` over `world`.
+    /// The plan for `route` over `world`, fenced by the area and every zone.
     pub fn build(route: &Route, world: &World, options: &ExportOptions) -> PlanFile {
+        PlanFile::build_scoped(route, world, &Scope::whole(world), options)
+    }
+
+    /// The plan for `route` over `world`, fenced by the area (inclusion)
+    /// and the zones of `scope` (exclusions, in scope order).
+    pub fn build_scoped(
+        route: &Route,
+        world: &World,
+        scope: &Scope,
+        options: &ExportOptions,
+    ) -> PlanFile {
         let alt = options.altitude_m;
         let home = route.start;
         let mut items = vec![item(
@@ -198,7 +209,8 @@ impl PlanFile {
             None => world.area().outline(),
         };
         let mut polygons = vec![fence(true, &area)];
-        polygons.extend(world.zones().iter().map(|z| fence(false, z.polygon.vertices())));
+        polygons
+            .extend(scope.zones.iter().map(|&i| fence(false, world.zones()[i].polygon.vertices())));
         PlanFile {
             file_type: "Plan".into(),
             geo_fence: GeoFence { circles: Vec::new(), polygons, version: 2 },

@@ -7,7 +7,12 @@
 //! them. Every piece of text that comes from data (sensor and building
 //! names) is escaped. The SVG is the single drawing; the offline viewer
 //! (`view`) embeds the same document. Only [`write_map`] writes a file.
+//!
+//! A fleet day's map ([`DayMap`], [`day_svg`], in `day.rs`) is drawn with
+//! the same markers, glyphs, text and plane, over the world's area of any
+//! shape, with every sortie in its own colour.
 
+mod day;
 mod raster;
 
 use std::fmt::Write as _;
@@ -15,6 +20,10 @@ use std::fmt::Write as _;
 use chrono::{Datelike, NaiveDate};
 use serde_json::Value;
 
+pub use day::{
+    day_svg, sortie_colour, sortie_dash, DayLayout, DayMap, SortieTrack, SORTIE_COLOURS,
+    SORTIE_DASHES,
+};
 pub use raster::{bundled_bold_font, bundled_font, png, png_with_fonts, Fonts, FAMILY};
 
 use crate::error::Error;
