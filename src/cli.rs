@@ -1,7 +1,7 @@
 //! The command line: the team's positional form
 //! `aqmaps DD MM YYYY LATITUDE LONGITUDE SEED PORT` and the subcommands
-//! `fly`, `check`, `batch`, `serve`, `export`, `render`, `view`, `world` and
-//! `fleet`.
+//! `fly`, `check`, `batch`, `serve`, `export`, `render`, `view`, `world`,
+//! `fleet` and `crew`.
 //!
 //! This is the only module that knows clap. It lowers arguments into the
 //! library's plain config types, runs the job, prints to stdout/stderr and
@@ -49,16 +49,18 @@ enum Command {
     Batch(BatchArgs),
     /// Serve a data directory (or the sample world) over HTTP.
     Serve(ServeArgs),
-    /// Export a flightpath file to QGroundControl (.plan), Mission Planner (.waypoints) or Google Earth (.kml).
+    /// Export a flightpath file to QGroundControl (.plan), Mission Planner (.waypoints) or Google Earth (.kml); or, with --world and --dir, every sortie of a fleet day.
     Export(ExportArgs),
-    /// Draw a readings GeoJSON file as a map picture (PNG or SVG).
+    /// Draw a readings GeoJSON file as a map picture (PNG or SVG); or, with --world and --dir, a fleet day.
     Render(RenderArgs),
-    /// Write an offline, interactive HTML viewer for a readings GeoJSON file.
+    /// Write an offline, interactive HTML viewer for a readings GeoJSON file; or, with --world and --dir, for a fleet day.
     View(ViewArgs),
     /// Write a world file (FLEET.md): a campus day with one depot at the start, or a generated city.
     World(WorldArgs),
     /// Plan a fleet day: sorties from depots over a world file, into a plan directory.
     Fleet(FleetArgs),
+    /// Write the crew sheet (crew.md) of a fleet plan directory: sorties per depot in take-off order, drones' timelines, batteries to replace.
+    Crew(CrewCmdArgs),
 }
 
 /// The team's positional command line.
@@ -215,35 +217,55 @@ struct BatchArgs {
 #[derive(Debug, Args)]
 struct RenderArgs {
     /// The readings-DD-MM-YYYY.geojson file to draw.
-    readings: PathBuf,
+    #[arg(required_unless_present = "world")]
+    readings: Option<PathBuf>,
     #[command(flatten)]
     source: SourceArgs,
     /// Output file: .png or .svg.
     #[arg(short, long, default_value = "map.png", value_name = "FILE")]
     output: PathBuf,
-    /// Width of a PNG in pixels (the height follows the map's true aspect ratio).
-    #[arg(long, default_value_t = crate::render::DEFAULT_WIDTH, value_name = "PX")]
-    width: u32,
+    /// Width of a PNG in pixels (the height follows the map's true aspect ratio) [default: 1520, or the day map's own width].
+    #[arg(long, value_name = "PX")]
+    width: Option<u32>,
     /// The day, YYYY-MM-DD (default: from the file name readings-DD-MM-YYYY.geojson).
-    #[arg(long, value_parser = parse_date)]
+    #[arg(long, value_parser = parse_date, conflicts_with = "world")]
     date: Option<NaiveDate>,
+    #[command(flatten)]
+    day: DayDirArgs,
+}
+
+/// A fleet plan directory and its world, for render, view, export and crew.
+#[derive(Debug, Args)]
+struct DayDirArgs {
+    /// Instead of one flight: draw the fleet plan directory --dir over this world file.
+    #[arg(long, value_name = "FILE", requires = "dir", conflicts_with_all = ["readings", "server", "data", "sample"])]
+    world: Option<PathBuf>,
+    /// The plan directory (as written by aqmaps fleet); it is checked against --world first.
+    #[arg(long, value_name = "DIR", requires = "world")]
+    dir: Option<PathBuf>,
+    /// Cruise speed in m/s for sortie durations.
+    #[arg(long, value_name = "M_PER_S", default_value_t = crate::stats::DEFAULT_SPEED_M_S, value_parser = parse_positive)]
+    speed: f64,
 }
 
 #[derive(Debug, Args)]
 struct ViewArgs {
     /// The readings-DD-MM-YYYY.geojson file to show.
-    readings: PathBuf,
+    #[arg(required_unless_present = "world")]
+    readings: Option<PathBuf>,
     #[command(flatten)]
     source: SourceArgs,
     /// Output HTML file.
     #[arg(short, long, default_value = "view.html", value_name = "FILE")]
     output: PathBuf,
     /// The day, YYYY-MM-DD, for readings and batteries (default: from the file name).
-    #[arg(long, value_parser = parse_date)]
+    #[arg(long, value_parser = parse_date, conflicts_with = "world")]
     date: Option<NaiveDate>,
     /// The flightpath file, for the move of every read (default: flightpath-DD-MM-YYYY.txt beside the readings).
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with = "world")]
     flightpath: Option<PathBuf>,
+    #[command(flatten)]
+    day: DayDirArgs,
 }
 
 #[derive(Debug, Args)]
@@ -266,6 +288,53 @@ struct FleetArgs {
     /// Print the summary (plan.json's fields plus timings) as JSON on stdout.
     #[arg(long)]
     json: bool,
+    /// Also draw the day's map as DIR/day.png.
+    #[arg(long)]
+    render: bool,
+    /// Also write mission files per sortie (DIR/sortie-K.plan, .waypoints or .kml; comma-separated for several) and DIR/day.kml.
+    #[arg(long, value_enum, value_name = "FORMAT", value_delimiter = ',')]
+    export: Vec<ExportFormatArg>,
+    #[command(flatten)]
+    crew: CrewArgs,
+}
+
+/// The crew sheet's settings.
+#[derive(Debug, Args)]
+struct CrewArgs {
+    /// Cruise speed in m/s for the sortie durations (crew sheet, map, missions).
+    #[arg(long, value_name = "M_PER_S", default_value_t = crate::stats::DEFAULT_SPEED_M_S, value_parser = parse_positive)]
+    speed: f64,
+    /// Drones per depot: the crew sheet assigns each depot's sorties to them, longest first.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    drones: u32,
+    /// Seconds on the ground between two sorties of one drone (battery swap).
+    #[arg(long, value_name = "SECONDS", default_value_t = crate::crew::DEFAULT_TURNAROUND_S, value_parser = parse_non_negative)]
+    turnaround: f64,
+}
+
+impl CrewArgs {
+    fn options(&self) -> crate::crew::CrewOptions {
+        crate::crew::CrewOptions {
+            speed_m_s: self.speed,
+            drones: self.drones as usize,
+            turnaround_s: self.turnaround,
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+struct CrewCmdArgs {
+    /// The world file of the plan.
+    #[arg(long, value_name = "FILE")]
+    world: PathBuf,
+    /// The plan directory (as written by aqmaps fleet); it is checked against --world first.
+    #[arg(long, value_name = "DIR")]
+    dir: PathBuf,
+    #[command(flatten)]
+    crew: CrewArgs,
+    /// Output file [default: DIR/crew.md]; - for stdout.
+    #[arg(short, long, value_name = "FILE")]
+    output: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -332,13 +401,20 @@ enum WaypointsArg {
 #[derive(Debug, Args)]
 struct ExportArgs {
     /// The flightpath-DD-MM-YYYY.txt file to export (it is checked first).
-    flightpath: PathBuf,
+    #[arg(required_unless_present = "world")]
+    flightpath: Option<PathBuf>,
     /// The day the flight is for, YYYY-MM-DD.
-    #[arg(long, value_parser = parse_date)]
-    date: NaiveDate,
+    #[arg(long, value_parser = parse_date, required_unless_present = "world")]
+    date: Option<NaiveDate>,
     /// The start position LAT,LON (home of the mission).
-    #[arg(long, value_parser = parse_start, allow_hyphen_values = true)]
-    start: Point,
+    #[arg(long, value_parser = parse_start, allow_hyphen_values = true, required_unless_present = "world")]
+    start: Option<Point>,
+    /// Instead of one flight: export every sortie of the fleet plan directory --dir over this world file (sortie-K.EXT and day.kml, into -o DIR or the plan directory).
+    #[arg(long, value_name = "FILE", requires = "dir", conflicts_with_all = ["flightpath", "date", "start", "server", "data", "sample"])]
+    world: Option<PathBuf>,
+    /// The plan directory (as written by aqmaps fleet); it is checked against --world first.
+    #[arg(long, value_name = "DIR", requires = "world")]
+    dir: Option<PathBuf>,
     #[command(flatten)]
     source: SourceArgs,
     /// The file format.
@@ -356,6 +432,13 @@ struct ExportArgs {
     /// Which points become mission waypoints.
     #[arg(long, value_enum, default_value = "moves")]
     waypoints: WaypointsArg,
+}
+
+fn parse_non_negative(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("{s:?} is not a number ≥ 0")),
+    }
 }
 
 fn parse_positive(s: &str) -> Result<f64, String> {
@@ -509,6 +592,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         Command::View(a) => view(a),
         Command::World(a) => world(a),
         Command::Fleet(a) => fleet(a),
+        Command::Crew(a) => crew(a),
     }
 }
 
@@ -537,7 +621,16 @@ fn fleet(a: FleetArgs) -> Result<ExitCode, Error> {
         .build()
         .map_err(|e| Error::Usage(format!("cannot start {} worker threads: {e}", a.jobs)))?;
     let t = std::time::Instant::now();
-    let outcome = pool.install(|| crate::day::run(&world, &cfg, &progress))?;
+    let outputs = crate::day::DayOutputs {
+        crew: a.crew.options(),
+        render: a.render,
+        export: a.export.iter().map(|&f| export_format(f)).collect(),
+        export_options: crate::export::ExportOptions {
+            speed_m_s: a.crew.speed,
+            ..crate::export::ExportOptions::default()
+        },
+    };
+    let outcome = pool.install(|| crate::day::run_with(&world, &cfg, &outputs, &progress))?;
     bar.finish_and_clear();
     crate::day::write_plan_dir(&a.out, &outcome.files)?;
     let wall = t.elapsed().as_secs_f64();
@@ -617,6 +710,7 @@ fn fleet(a: FleetArgs) -> Result<ExitCode, Error> {
                 "flying_seconds": st.flying_seconds,
                 "bound_seconds": st.bound_seconds,
                 "check_seconds": outcome.check_seconds,
+                "output_seconds": outcome.output_seconds,
             },
             "search": {
                 "estimated_total": st.estimated_total,
@@ -853,26 +947,6 @@ fn check_plan_dir(world: &Path, dir: &Path, json: bool) -> Result<ExitCode, Erro
 
 fn export(a: ExportArgs) -> Result<ExitCode, Error> {
     use crate::export::{ExportOptions, Route, WaypointSelection};
-    let src = source(&a.source)?;
-    let world = crate::source::load_day(src.as_ref(), a.date)?.world;
-    let text = read_text_file(&a.flightpath)?;
-    let report = crate::check::check_files(&text, None, &world, a.start);
-    if !report.legal() {
-        for v in report.violations.iter().chain(&report.bad_data).take(5) {
-            eprintln!("{v}");
-        }
-        eprintln!(
-            "aqmaps: error: {} is not a legal flight for {} from ({}, {}); nothing exported",
-            a.flightpath.display(),
-            a.date,
-            a.start.y,
-            a.start.x
-        );
-        return Ok(ExitCode::CheckFailed);
-    }
-    let route = Route::parse_flightpath(&text, &world, a.start).map_err(|reason| {
-        Error::BadData { location: a.flightpath.display().to_string(), reason }
-    })?;
     let options = ExportOptions {
         altitude_m: a.altitude,
         speed_m_s: a.speed,
@@ -881,8 +955,36 @@ fn export(a: ExportArgs) -> Result<ExitCode, Error> {
             WaypointsArg::Reads => WaypointSelection::Reads,
         },
     };
+    if let (Some(world), Some(dir)) = (&a.world, &a.dir) {
+        return export_day(world, dir, export_format(a.format), &options, a.output.as_deref());
+    }
+    let (Some(flightpath), Some(date), Some(start)) = (a.flightpath.clone(), a.date, a.start)
+    else {
+        return Err(Error::Usage(
+            "export needs FLIGHTPATH, --date and --start (or --world and --dir)".into(),
+        ));
+    };
+    let src = source(&a.source)?;
+    let world = crate::source::load_day(src.as_ref(), date)?.world;
+    let text = read_text_file(&flightpath)?;
+    let report = crate::check::check_files(&text, None, &world, start);
+    if !report.legal() {
+        for v in report.violations.iter().chain(&report.bad_data).take(5) {
+            eprintln!("{v}");
+        }
+        eprintln!(
+            "aqmaps: error: {} is not a legal flight for {} from ({}, {}); nothing exported",
+            flightpath.display(),
+            date,
+            start.y,
+            start.x
+        );
+        return Ok(ExitCode::CheckFailed);
+    }
+    let route = Route::parse_flightpath(&text, &world, start)
+        .map_err(|reason| Error::BadData { location: flightpath.display().to_string(), reason })?;
     let format = export_format(a.format);
-    let bytes = crate::export::render(format, &route, &world, a.date, &options)
+    let bytes = crate::export::render(format, &route, &world, date, &options)
         .map_err(|e| Error::IllegalFlight(format!("export failed: {e}")))?;
     if format != crate::export::Format::Kml {
         for c in crate::export::mission_conflicts(&route, &world, options.waypoints) {
@@ -897,7 +999,7 @@ fn export(a: ExportArgs) -> Result<ExitCode, Error> {
                 .map_err(|source| Error::Write { path: "stdout".into(), source })?;
         }
         output => {
-            let default = PathBuf::from(format.file_name(a.date));
+            let default = PathBuf::from(format.file_name(date));
             let path = output.map_or(default, Path::to_path_buf);
             let name = path
                 .file_name()
@@ -922,6 +1024,55 @@ fn export(a: ExportArgs) -> Result<ExitCode, Error> {
     Ok(ExitCode::Success)
 }
 
+/// `export --world --dir`: every sortie's mission file and `day.kml`, each
+/// written atomically into `out` (default: the plan directory).
+fn export_day(
+    world: &Path,
+    dir: &Path,
+    format: crate::export::Format,
+    options: &crate::export::ExportOptions,
+    out: Option<&Path>,
+) -> Result<ExitCode, Error> {
+    let (world, day, _) = load_day_dir(world, dir)?;
+    let files = crate::export::day_files(&day, &world, &[format], options)
+        .map_err(|e| Error::IllegalFlight(format!("export failed: {e}")))?;
+    let out = out.unwrap_or(dir);
+    if !out.is_dir() {
+        return Err(Error::Usage(format!("output directory {} does not exist", out.display())));
+    }
+    for (name, bytes) in &files {
+        job::write_atomically(out, name, bytes)?;
+    }
+    eprintln!(
+        "wrote {} files into {} ({} sorties and day.kml)",
+        files.len(),
+        out.display(),
+        day.sorties.len()
+    );
+    Ok(ExitCode::Success)
+}
+
+/// `aqmaps crew`: the crew sheet of a plan directory.
+fn crew(a: CrewCmdArgs) -> Result<ExitCode, Error> {
+    let (world, day, _) = load_day_dir(&a.world, &a.dir)?;
+    let options = a.crew.options();
+    options.validate().map_err(Error::Usage)?;
+    let sheet = crate::crew::CrewSheet::build(&day, &world, options);
+    let text = sheet.to_markdown(&day, &world);
+    match a.output.as_deref() {
+        Some(p) if p == Path::new("-") => print!("{text}"),
+        Some(p) => {
+            write_output(p, text.as_bytes())?;
+            eprintln!("wrote {}", p.display());
+        }
+        None => {
+            job::write_atomically(&a.dir, crate::day::CREW_FILE, text.as_bytes())?;
+            eprintln!("wrote {}", a.dir.join(crate::day::CREW_FILE).display());
+        }
+    }
+    Ok(ExitCode::Success)
+}
+
 /// Writes `bytes` to `path` atomically (its directory, or the current one).
 fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     let name = path
@@ -934,6 +1085,27 @@ fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     job::write_atomically(dir, &name.to_string_lossy(), bytes)
 }
 
+/// A fleet plan directory and its world, loaded and refereed, with notes
+/// for the reader.
+fn load_day_dir(
+    world: &Path,
+    dir: &Path,
+) -> Result<(crate::world::World, crate::dayplan::DayPlan, Vec<String>), Error> {
+    let world = crate::source::load_world_file(world)?;
+    let day = crate::day::load_plan_dir(dir, &world)?;
+    let mut notes = Vec::new();
+    if !day.complete {
+        notes.push(format!(
+            "{} is legal but not complete: some sensors are neither read nor provably unreachable",
+            dir.display()
+        ));
+    }
+    for note in &notes {
+        eprintln!("aqmaps: note: {note}");
+    }
+    Ok((world, day, notes))
+}
+
 fn render(a: RenderArgs) -> Result<ExitCode, Error> {
     use crate::render::{png, svg, RenderOptions};
     let ext = a.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
@@ -943,22 +1115,43 @@ fn render(a: RenderArgs) -> Result<ExitCode, Error> {
             a.output.display()
         )));
     }
-    let src = source(&a.source)?;
-    let loaded = crate::view::load(&a.readings, src.as_ref(), a.date, None)?;
-    for note in loaded.notes.iter().filter(|n| !n.contains("flightpath file")) {
-        eprintln!("aqmaps: note: {note}");
-    }
-    let drawing = svg(&loaded.map, &RenderOptions::default());
+    let (drawing, default_width) = if let (Some(world), Some(dir)) = (&a.day.world, &a.day.dir) {
+        let (world, day, _) = load_day_dir(world, dir)?;
+        let map = crate::render::DayMap::new(&day, &world, a.day.speed);
+        let width = map.layout().layout.width as u32;
+        (crate::render::day_svg(&map), width)
+    } else {
+        let Some(readings) = &a.readings else {
+            return Err(Error::Usage("render needs READINGS (or --world and --dir)".into()));
+        };
+        let src = source(&a.source)?;
+        let loaded = crate::view::load(readings, src.as_ref(), a.date, None)?;
+        for note in loaded.notes.iter().filter(|n| !n.contains("flightpath file")) {
+            eprintln!("aqmaps: note: {note}");
+        }
+        (svg(&loaded.map, &RenderOptions::default()), crate::render::DEFAULT_WIDTH)
+    };
+    let width = a.width.unwrap_or(default_width);
     let bytes =
-        if ext.as_deref() == Some("svg") { drawing.into_bytes() } else { png(&drawing, a.width)? };
+        if ext.as_deref() == Some("svg") { drawing.into_bytes() } else { png(&drawing, width)? };
     write_output(&a.output, &bytes)?;
     eprintln!("wrote {}", a.output.display());
     Ok(ExitCode::Success)
 }
 
 fn view(a: ViewArgs) -> Result<ExitCode, Error> {
+    if let (Some(world), Some(dir)) = (&a.day.world, &a.day.dir) {
+        let (world, day, notes) = load_day_dir(world, dir)?;
+        let map = crate::render::DayMap::new(&day, &world, a.day.speed);
+        write_output(&a.output, crate::view::day_html(&map, &notes).as_bytes())?;
+        eprintln!("wrote {}", a.output.display());
+        return Ok(ExitCode::Success);
+    }
+    let Some(readings) = &a.readings else {
+        return Err(Error::Usage("view needs READINGS (or --world and --dir)".into()));
+    };
     let src = source(&a.source)?;
-    let loaded = crate::view::load(&a.readings, src.as_ref(), a.date, a.flightpath.as_deref())?;
+    let loaded = crate::view::load(readings, src.as_ref(), a.date, a.flightpath.as_deref())?;
     for note in &loaded.notes {
         eprintln!("aqmaps: note: {note}");
     }

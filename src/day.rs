@@ -1,7 +1,9 @@
 //! One fleet day end to end, shared by `aqmaps fleet` and the benchmarks:
 //! plan a world's sorties, render the whole plan directory into memory,
-//! check it with the independent referee, and (separately) write it as one
-//! unit.
+//! check it with the independent referee, add the crew sheet (and the map
+//! and mission files when asked for), and (separately) write it all as one
+//! unit. Also [`load_plan_dir`], which reads a written plan directory back
+//! (refereed) for `render`, `view`, `export` and `crew`.
 //!
 //! Nothing is written unless the check passed: a broken rule is an
 //! internal error. The directory is written next to its target and renamed
@@ -14,8 +16,12 @@ use std::path::Path;
 use std::time::Instant;
 
 use crate::check;
+use crate::crew::{CrewOptions, CrewSheet};
+use crate::dayplan::DayPlan;
 use crate::error::Error;
+use crate::export;
 use crate::fleet::{self, FleetConfig, FleetPlan};
+use crate::render;
 use crate::report;
 use crate::world::{Marker, World};
 
@@ -31,6 +37,8 @@ pub struct DayOutcome {
     pub plan_seconds: f64,
     /// Seconds spent rendering and checking.
     pub check_seconds: f64,
+    /// Seconds spent on the crew sheet, the map and the mission files.
+    pub output_seconds: f64,
 }
 
 impl DayOutcome {
@@ -50,11 +58,82 @@ impl DayOutcome {
     }
 }
 
-/// Plans, renders and checks a day. `progress(done, total)` is called as
-/// sorties are flown.
+/// What a plan directory holds besides the plan itself: the crew sheet
+/// (always), the day's map and mission files (when asked for).
+#[derive(Clone, Debug, Default)]
+pub struct DayOutputs {
+    /// The crew sheet's settings (`crew.md`).
+    pub crew: CrewOptions,
+    /// Also draw the day's map as `day.png`.
+    pub render: bool,
+    /// Mission files per sortie in these formats, plus `day.kml`.
+    pub export: Vec<export::Format>,
+    /// Altitude, speed and waypoints of the mission files.
+    pub export_options: export::ExportOptions,
+}
+
+/// The name of the crew sheet in a plan directory.
+pub const CREW_FILE: &str = "crew.md";
+/// The name of the day's map in a plan directory.
+pub const MAP_FILE: &str = "day.png";
+
+/// The files `outputs` adds to the plan directory of `day`: `crew.md`,
+/// then `day.png` and the mission files if asked for.
+pub fn output_files(
+    day: &DayPlan,
+    world: &World,
+    outputs: &DayOutputs,
+) -> Result<Vec<(String, Vec<u8>)>, Error> {
+    outputs.crew.validate().map_err(Error::Usage)?;
+    let mut files = Vec::new();
+    let sheet = CrewSheet::build(day, world, outputs.crew);
+    files.push((CREW_FILE.to_string(), sheet.to_markdown(day, world).into_bytes()));
+    if outputs.render {
+        let map = render::DayMap::new(day, world, outputs.crew.speed_m_s);
+        let svg = render::day_svg(&map);
+        let width = map.layout().layout.width as u32;
+        files.push((MAP_FILE.to_string(), render::png(&svg, width)?));
+    }
+    if !outputs.export.is_empty() {
+        let more = export::day_files(day, world, &outputs.export, &outputs.export_options)
+            .map_err(|e| Error::IllegalFlight(format!("export failed: {e}")))?;
+        files.extend(more);
+    }
+    Ok(files)
+}
+
+/// Reads the plan directory `dir` and refuses it unless the referee
+/// ([`check::check_plan`]) finds it legal for `world` (a missing directory
+/// is a usage error, an illegal plan bad data, each one line).
+pub fn load_plan_dir(dir: &Path, world: &World) -> Result<DayPlan, Error> {
+    let mut files = check::PlanFiles::new();
+    for (name, contents) in crate::source::read_dir_files(dir, check::PlanFiles::is_relevant)? {
+        match contents {
+            Ok(bytes) => files.insert(name, bytes),
+            Err(reason) => files.insert_unreadable(name, reason),
+        }
+    }
+    DayPlan::from_files(&files, world)
+        .map_err(|reason| Error::BadData { location: dir.display().to_string(), reason })
+}
+
+/// Plans, renders and checks a day, with the default crew sheet.
+/// `progress(done, total)` is called as sorties are flown.
 pub fn run(
     world: &World,
     cfg: &FleetConfig,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<DayOutcome, Error> {
+    run_with(world, cfg, &DayOutputs::default(), progress)
+}
+
+/// Plans, renders and checks a day, and adds the files of `outputs` (the
+/// crew sheet, and the map and mission files when asked for) to the plan
+/// directory's files, so that all are written together.
+pub fn run_with(
+    world: &World,
+    cfg: &FleetConfig,
+    outputs: &DayOutputs,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<DayOutcome, Error> {
     let t = Instant::now();
@@ -76,7 +155,11 @@ pub fn run(
         return Err(Error::IllegalFlight(format!("the plan is not complete: {first}")));
     }
     let check_seconds = t.elapsed().as_secs_f64();
-    Ok(DayOutcome { plan, files, report, plan_seconds, check_seconds })
+    let t = Instant::now();
+    let mut files = files;
+    files.extend(output_files(&DayPlan::from_fleet(&plan), world, outputs)?);
+    let output_seconds = t.elapsed().as_secs_f64();
+    Ok(DayOutcome { plan, files, report, plan_seconds, check_seconds, output_seconds })
 }
 
 /// The plan directory's files: `sortie-1.txt` … , `readings.geojson`,

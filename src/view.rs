@@ -5,9 +5,15 @@
 //! by move. Also [`load`], which builds a [`MapData`] from the files a
 //! flight wrote plus a data source.
 //!
+//! A fleet day has its own page ([`day_html`], in `view/day.rs`) on the
+//! same skeleton: a list of sorties to pick from, stepping within the
+//! chosen sortie, pan and zoom.
+//!
 //! The page works opened straight from disk (`file://`): all data is in a
 //! JSON `<script>` block, and all text from data is escaped or set through
 //! `textContent`.
+
+mod day;
 
 use std::path::{Path, PathBuf};
 
@@ -18,6 +24,8 @@ use crate::error::Error;
 use crate::render::{self, MapData, RenderOptions};
 use crate::source::{load_day, load_zones, DataSource};
 use crate::world::READ_RANGE;
+
+pub use day::day_html;
 
 /// A map loaded from files, and what the user should know about it.
 #[derive(Debug)]
@@ -182,21 +190,21 @@ fn data_json(map: &MapData, notes: &[String]) -> String {
         "notes": notes,
     });
     // Nothing in the JSON may close the script element.
-    data.to_string().replace('<', "\\u003c").replace('>', "\\u003e").replace('&', "\\u0026")
+    script_safe(data.to_string())
 }
 
-/// The viewer page for `map`, with `notes` shown to the reader.
-pub fn html(map: &MapData, notes: &[String]) -> String {
-    let svg = render::svg(map, &RenderOptions::default());
-    let (title, _) = render::titles(map);
-    let mut page = String::with_capacity(svg.len() + 96 * 1024);
+/// The start of a viewer page up to and including `<body>`: the security
+/// policy (nothing from the network), the title, the embedded font and
+/// the styles (`CSS`, then `extra_css`).
+fn page_start(title: &str, capacity: usize, extra_css: &str) -> String {
+    let mut page = String::with_capacity(capacity);
     page.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
     page.push_str("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
     page.push_str(
         "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; \
          style-src 'unsafe-inline'; script-src 'unsafe-inline'; font-src data:; img-src data:\">\n",
     );
-    page.push_str(&format!("<title>{}</title>\n<style>\n", render::escape(&title)));
+    page.push_str(&format!("<title>{}</title>\n<style>\n", render::escape(title)));
     page.push_str(&format!(
         "@font-face {{ font-family: \"{f}\"; font-weight: normal; src: url(data:font/ttf;base64,{}) format(\"truetype\"); }}\n\
          @font-face {{ font-family: \"{f}\"; font-weight: bold; src: url(data:font/ttf;base64,{}) format(\"truetype\"); }}\n",
@@ -205,7 +213,21 @@ pub fn html(map: &MapData, notes: &[String]) -> String {
         f = render::FAMILY,
     ));
     page.push_str(CSS);
+    page.push_str(extra_css);
     page.push_str("</style>\n</head>\n<body>\n");
+    page
+}
+
+/// Makes JSON safe to put inside a `<script>` element.
+fn script_safe(json: String) -> String {
+    json.replace('<', "\\u003c").replace('>', "\\u003e").replace('&', "\\u0026")
+}
+
+/// The viewer page for `map`, with `notes` shown to the reader.
+pub fn html(map: &MapData, notes: &[String]) -> String {
+    let svg = render::svg(map, &RenderOptions::default());
+    let (title, _) = render::titles(map);
+    let mut page = page_start(&title, svg.len() + 96 * 1024, "");
     page.push_str(concat!(
         "<div id=\"controls\" role=\"toolbar\" aria-label=\"Step through the flight\">",
         "<button id=\"first\" title=\"Back to the start (Home)\">Start</button>",

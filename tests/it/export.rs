@@ -92,8 +92,30 @@ fn f(v: &Value) -> f64 {
 }
 
 /// Checks a `.plan` text by QGroundControl's loader rules and against the
-/// route and world: the waypoints in order, home, altitude and fences.
+/// route and world: the waypoints in order, home, altitude and fences (the
+/// confinement rectangle and every zone).
 fn check_plan(text: &[u8], route: &Route, world: &World, selection: WaypointSelection) {
+    let a = world.area().bbox();
+    let area = [
+        Point::new(a.min_x, a.min_y),
+        Point::new(a.max_x, a.min_y),
+        Point::new(a.max_x, a.max_y),
+        Point::new(a.min_x, a.max_y),
+    ];
+    let zones: Vec<(&str, &[Point])> =
+        world.zones().iter().map(|z| (z.name.as_str(), z.polygon.vertices())).collect();
+    check_plan_fenced(text, route, &area, &zones, selection);
+}
+
+/// [`check_plan`] with the fences given: the inclusion ring `area` and the
+/// exclusion rings `zones` (name, ring), in order.
+pub fn check_plan_fenced(
+    text: &[u8],
+    route: &Route,
+    area: &[Point],
+    zones: &[(&str, &[Point])],
+    selection: WaypointSelection,
+) {
     let v: Value = serde_json::from_slice(text).expect("the plan is JSON");
     assert_eq!(v["fileType"], "Plan");
     assert_eq!(v["version"], 1);
@@ -147,28 +169,21 @@ fn check_plan(text: &[u8], route: &Route, world: &World, selection: WaypointSele
     assert_eq!(fence["version"], 2);
     assert!(fence["circles"].as_array().unwrap().is_empty());
     let polygons = fence["polygons"].as_array().unwrap();
-    assert_eq!(polygons.len(), 1 + world.zones().len());
+    assert_eq!(polygons.len(), 1 + zones.len());
     let ring = |p: &Value| -> Vec<[f64; 2]> {
         assert_eq!(p["version"], 1);
         p["polygon"].as_array().unwrap().iter().map(|c| [f(&c[0]), f(&c[1])]).collect()
     };
     let as_points = |r: &[[f64; 2]]| r.iter().map(|c| Point::new(c[1], c[0])).collect::<Vec<_>>();
-    let a = world.area().bbox();
-    let area = [
-        Point::new(a.min_x, a.min_y),
-        Point::new(a.max_x, a.min_y),
-        Point::new(a.max_x, a.max_y),
-        Point::new(a.min_x, a.max_y),
-    ];
     assert_eq!(polygons[0]["inclusion"], true);
     let r0 = ring(&polygons[0]);
     assert!(clockwise_lat_lon(&r0), "inclusion fence clockwise");
-    assert!(same_ring(&as_points(&r0), &area), "inclusion fence = confinement area");
-    for (p, z) in polygons[1..].iter().zip(world.zones()) {
+    assert!(same_ring(&as_points(&r0), area), "inclusion fence = confinement area");
+    for (p, (name, zone)) in polygons[1..].iter().zip(zones) {
         assert_eq!(p["inclusion"], false);
         let r = ring(p);
-        assert!(clockwise_lat_lon(&r), "{}: exclusion fence clockwise", z.name);
-        assert!(same_ring(&as_points(&r), z.polygon.vertices()), "{}: fence = zone", z.name);
+        assert!(clockwise_lat_lon(&r), "{name}: exclusion fence clockwise");
+        assert!(same_ring(&as_points(&r), zone), "{name}: fence = zone");
     }
     assert_eq!(v["rallyPoints"]["version"], 2);
     assert!(v["rallyPoints"]["points"].as_array().unwrap().is_empty());

@@ -1,6 +1,7 @@
 mod adversarial;
 mod check;
 mod cli;
+mod day;
 mod export;
 mod fleet;
 mod fleet_check;

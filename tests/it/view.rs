@@ -18,7 +18,7 @@ use crate::render::{sample_map, sample_readings, sample_source, sample_world};
 use crate::util::{code, run_in, stderr};
 
 /// The JSON data block of a page.
-fn data_of(page: &str) -> serde_json::Value {
+pub fn data_of(page: &str) -> serde_json::Value {
     let start = page.find(r#"<script id="flight-data" type="application/json">"#).unwrap();
     let rest = &page[start..];
     let body = &rest[rest.find('>').unwrap() + 1..rest.find("</script>").unwrap()];
@@ -103,7 +103,7 @@ fn view_command_writes_the_page() {
     assert_eq!(code(&out), 3, "{}", stderr(&out));
 }
 
-fn chromium() -> Option<PathBuf> {
+pub fn chromium() -> Option<PathBuf> {
     let candidates = [
         std::env::var_os("AQMAPS_CHROMIUM").map(PathBuf::from),
         Some(PathBuf::from("/usr/bin/chromium")),
@@ -121,7 +121,7 @@ fn chromium() -> Option<PathBuf> {
 }
 
 /// Runs headless Chromium with `args` and a fresh profile; returns stdout.
-fn run_chromium(bin: &Path, args: &[String]) -> String {
+pub fn run_chromium(bin: &Path, args: &[String]) -> String {
     let profile = tempfile::tempdir().unwrap();
     let mut child = Command::new(bin)
         .args([
