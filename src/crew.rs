@@ -309,12 +309,12 @@ impl CrewSheet {
             let m: f64 = d.sorties.iter().map(|x| x.metres).sum();
             let _ = writeln!(
                 s,
-                "\nDepot total: {} sorties, {} moves, {:.0} m, {} sensors read, {} battery swaps; last landing {}.\n",
-                d.sorties.len(),
+                "\nDepot total: {}, {} moves, {:.0} m, {} sensors read, {}; last landing {}.\n",
+                plural(d.sorties.len(), "sortie"),
                 d.sorties.iter().map(|x| x.moves).sum::<usize>(),
                 m,
                 d.sorties.iter().map(|x| x.sensors_read).sum::<usize>(),
-                d.swaps(),
+                plural(d.swaps(), "battery swap"),
                 clock(d.finish_s())
             );
             let _ = writeln!(s, "Drone timelines:\n");
@@ -383,6 +383,15 @@ impl CrewSheet {
             s.pop();
         }
         s
+    }
+}
+
+/// `1 sortie`, `2 sorties`: `what` and an `s` unless there is one.
+fn plural(n: usize, what: &str) -> String {
+    if n == 1 {
+        format!("1 {what}")
+    } else {
+        format!("{n} {what}s")
     }
 }
 
@@ -497,6 +506,10 @@ mod tests {
         assert!(!text.ends_with("\n\n") && text.ends_with('\n'));
         assert_eq!(md("a|b_c"), "a\\|b\\_c");
         assert_eq!(clock(3725.4), "T+1:02:05");
+        assert_eq!(
+            (plural(1, "sortie"), plural(2, "battery swap")),
+            ("1 sortie".into(), "2 battery swaps".into())
+        );
         assert!(CrewOptions { drones: 0, ..CrewOptions::default() }.validate().is_err());
         assert!(CrewOptions { speed_m_s: 0.0, ..CrewOptions::default() }.validate().is_err());
     }

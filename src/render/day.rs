@@ -347,9 +347,12 @@ fn place_badges(map: &DayMap, dl: &DayLayout) -> Vec<(usize, (f64, f64), Box4)> 
     let frame = (l.map_x + 2.0, l.map_y + 2.0, l.map_x + l.map_w - 2.0, l.map_y + l.map_h - 2.0);
     let mut taken: Vec<Box4> = Vec::new();
     let half = depot_half(dl);
-    for (_, p) in &map.depots {
+    for (name, p) in &map.depots {
         let (x, y) = l.to_canvas(*p);
         taken.push((x - half - 1.0, y - half - 1.0, x + half + 1.0, y + half + 1.0));
+        // The depot's name under it (11 px bold, about 7 px a character).
+        let w = 7.0 * name.chars().count() as f64 + 6.0;
+        taken.push((x - w / 2.0, y + half + 2.0, x + w / 2.0, y + half + 17.0));
     }
     let mut out = Vec::with_capacity(map.sorties.len());
     for (k, s) in map.sorties.iter().enumerate() {
@@ -608,7 +611,10 @@ pub fn day_svg(map: &DayMap) -> String {
         r##"<text x="{}" y="{}" font-size="13" fill="#3c4656">10 moves ({}°)  ·  longitude east, latitude north, one degree the same length both ways</text>"##,
         n(l.map_x + bar + 10.0),
         n(foot_y - 3.0),
-        10.0 * map.move_length
+        {
+            let v = format!("{:.9}", 10.0 * map.move_length);
+            v.trim_end_matches('0').trim_end_matches('.').to_string()
+        }
     );
     legend(&mut s, map, &dl);
     s.push_str("</svg>\n");
