@@ -40,6 +40,20 @@ pub const LEG_DISCOUNT: f64 = 0.65;
 /// The same for the first leg from a depot and the way back.
 pub const END_DISCOUNT: f64 = 0.4;
 
+/// How a distance becomes an estimated number of moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Model {
+    /// What flown sorties take ([`LEG_DISCOUNT`], [`END_DISCOUNT`]): the
+    /// planner's model.
+    Calibrated,
+    /// The pairwise relaxation of the single-flight bound, in whole moves:
+    /// a leg `max(1, ⌈(d − 2r)/L⌉)`, from a depot `max(1, ⌈(d − r)/L⌉)`,
+    /// back `max(0, ⌈(d − r − ρ)/L⌉)`. No flight beats it leg by leg, so a
+    /// day routed on it (with the move limit as the cap) is the optimistic
+    /// reference the fleet issue measures quality against; not used to plan.
+    Relaxed,
+}
+
 /// Distances and estimated move costs for one world.
 /// What measuring a pair needs (shared by worker threads).
 struct Measure<'w> {
@@ -60,6 +74,7 @@ pub struct Costs<'w> {
     /// Per sensor: the depots that can serve it (depot, distance), nearest first.
     depots: Vec<Vec<(u32, f64)>>,
     cache: RefCell<FxHashMap<(u32, u32), f64>>,
+    model: Model,
 }
 /// A uniform grid of points for nearest-neighbour queries.
 pub struct PointGrid {
@@ -143,8 +158,9 @@ impl PointGrid {
             let (j0, j1) = (cj.saturating_sub(ring), (cj + ring).min(self.ny - 1));
             for j in j0..=j1 {
                 for i in i0..=i1 {
-                    // Only the ring's border cells are new.
-                    if ring > 0 && i != i0 && i != i1 && j != j0 && j != j1 {
+                    // Only the ring's own cells are new (clamped at the
+                    // grid's edges, inner cells were seen by earlier rings).
+                    if i.abs_diff(ci).max(j.abs_diff(cj)) != ring {
                         continue;
                     }
                     let c = j * self.nx + i;
@@ -155,14 +171,12 @@ impl PointGrid {
                     }
                 }
             }
-            // Clamped rings repeat cells already seen: keep each point once.
-            found.sort_by_key(|e| e.1);
-            found.dedup_by_key(|e| e.1);
-            found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            // Every point within `ring * cell` of p has been seen.
+            // Every point within `ring * cell` of p has been seen: once k
+            // of them are that close, they are the k nearest.
             let covered = ring as f64 * self.cell;
             let all = i0 == 0 && j0 == 0 && i1 == self.nx - 1 && j1 == self.ny - 1;
-            if all || (found.len() >= k && found[k - 1].0 <= covered) {
+            if all || found.iter().filter(|e| e.0 <= covered).count() >= k {
+                found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
                 found.truncate(k);
                 return found.into_iter().map(|(_, q)| q).collect();
             }
@@ -176,6 +190,11 @@ impl<'w> Costs<'w> {
     /// sensor its [`NEIGHBOURS`] nearest sensors, and the depots within
     /// reach of it (half a full sortie plus the read range).
     pub fn new(world: &'w World) -> Costs<'w> {
+        Costs::with_model(world, Model::Calibrated)
+    }
+
+    /// [`Costs::new`] with another estimate of moves.
+    pub fn with_model(world: &'w World, model: Model) -> Costs<'w> {
         let corners = Corners::new(world);
         let points: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
         let access: Vec<Access> = points.par_iter().map(|&p| corners.access(p)).collect();
@@ -201,7 +220,7 @@ impl<'w> Costs<'w> {
             }
         }
         let depots = m.depot_distances(&grid);
-        Costs { world, m, near, depots, cache: RefCell::new(cache) }
+        Costs { world, m, near, depots, cache: RefCell::new(cache), model }
     }
 
     /// The world the costs are for.
@@ -251,29 +270,44 @@ impl<'w> Costs<'w> {
     /// Estimated moves between reading `i` and reading `j`.
     pub fn leg(&self, i: usize, j: usize) -> f64 {
         let r = self.world.rules();
-        ((self.dist(i, j) - LEG_DISCOUNT * r.read_range()) / r.move_length()).max(1.0)
+        let d = self.dist(i, j);
+        match self.model {
+            Model::Calibrated => ((d - LEG_DISCOUNT * r.read_range()) / r.move_length()).max(1.0),
+            Model::Relaxed => whole((d - 2.0 * r.read_range()) / r.move_length()).max(1.0),
+        }
     }
 
     /// Estimated moves from depot `d` to reading `i` (infinite if `d`
     /// cannot serve `i`).
     pub fn out(&self, d: usize, i: usize) -> f64 {
         let r = self.world.rules();
-        self.depot_dist(d, i).map_or(f64::INFINITY, |x| {
-            ((x - END_DISCOUNT * r.read_range()) / r.move_length()).max(1.0)
+        self.depot_dist(d, i).map_or(f64::INFINITY, |x| match self.model {
+            Model::Calibrated => ((x - END_DISCOUNT * r.read_range()) / r.move_length()).max(1.0),
+            Model::Relaxed => whole((x - r.read_range()) / r.move_length()).max(1.0),
         })
     }
 
     /// Estimated moves from reading `i` back to depot `d`.
     pub fn ret(&self, i: usize, d: usize) -> f64 {
         let r = self.world.rules();
-        self.depot_dist(d, i)
-            .map_or(f64::INFINITY, |x| ((x - r.return_range()) / r.move_length()).max(0.0))
+        self.depot_dist(d, i).map_or(f64::INFINITY, |x| match self.model {
+            Model::Calibrated => ((x - r.return_range()) / r.move_length()).max(0.0),
+            Model::Relaxed => {
+                whole((x - r.read_range() - r.return_range()) / r.move_length()).max(0.0)
+            }
+        })
     }
 
     /// Pairs measured so far (for reports).
     pub fn cached_pairs(&self) -> usize {
         self.cache.borrow().len()
     }
+}
+
+/// The whole number of moves covering `x` move lengths, forgiving the
+/// rounding error of the division (so a leg of exactly k moves is k).
+fn whole(x: f64) -> f64 {
+    (x - 1e-9).ceil()
 }
 
 impl Measure<'_> {
@@ -382,5 +416,30 @@ mod tests {
                 (0..500u32).filter(|&j| points[j as usize].dist(points[i]) <= r).collect();
             assert_eq!(w, bf);
         }
+    }
+
+    #[test]
+    fn relaxed_estimates_are_whole_moves_and_never_above_the_calibrated_ones() {
+        use crate::generate::{generate_city, CityParams};
+        let world = generate_city(&CityParams { depots: Some(2), ..CityParams::new(60, 3) });
+        let cal = Costs::new(&world);
+        let rel = Costs::with_model(&world, Model::Relaxed);
+        let whole = |x: f64| x.fract() == 0.0;
+        let mut compared = 0;
+        for i in 0..cal.len() {
+            for &(j, _) in cal.near(i) {
+                let (c, r) = (cal.leg(i, j as usize), rel.leg(i, j as usize));
+                assert!(whole(r) && r >= 1.0 && r <= c.ceil(), "leg {i}-{j}: {r} vs {c}");
+                compared += 1;
+            }
+            for &(d, _) in cal.depots_of(i) {
+                let d = d as usize;
+                let (co, ro) = (cal.out(d, i), rel.out(d, i));
+                let (cr, rr) = (cal.ret(i, d), rel.ret(i, d));
+                assert!(whole(ro) && ro >= 1.0 && ro <= co.ceil(), "out {d}-{i}");
+                assert!(whole(rr) && rr <= cr.ceil(), "return {i}-{d}");
+            }
+        }
+        assert!(compared > 500);
     }
 }

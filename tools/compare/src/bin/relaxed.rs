@@ -1,0 +1,50 @@
+//! The optimistic reference the fleet issue measures quality against: the
+//! day routed by aqmaps' own router on the pairwise-relaxed move costs
+//! (`fleet::costs::Model::Relaxed`: every leg its whole-move minimum, the
+//! read and return ranges taken off), with the move limit as each route's
+//! cap and, for comparison, a cap of 128.
+//!
+//!     cargo run --release --bin relaxed -- WORLD.geojson [ROUNDS_PER_SENSOR]
+//!
+//! The flown total of a day divided by this relaxed total is the ratio the
+//! issue compares with single flights (73.27 / 62.66 = 1.17 on the 731 real
+//! days). It is a heuristic's result on the relaxation, not a bound.
+
+use std::time::Instant;
+
+use aqmaps::fleet::costs::{Costs, Model};
+use aqmaps::fleet::routes::Solver;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let Some(path) = args.first() else {
+        eprintln!("usage: relaxed WORLD.geojson [ROUNDS_PER_SENSOR]");
+        std::process::exit(2);
+    };
+    let rps: f64 = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(1000.0);
+    let world = aqmaps::source::load_world_file(std::path::Path::new(path)).expect("a world");
+    let costs = Costs::with_model(&world, Model::Relaxed);
+    let sensors: Vec<usize> =
+        (0..costs.len()).filter(|&i| !costs.depots_of(i).is_empty()).collect();
+    println!(
+        "world {path}: {} sensors ({} within a depot's reach), {rps} rounds per sensor",
+        costs.len(),
+        sensors.len()
+    );
+    println!("| cap | relaxed moves | routes | seconds |");
+    println!("|---|---|---|---|");
+    for cap in [world.rules().max_moves() as f64, 128.0] {
+        let t = Instant::now();
+        let mut solver = Solver::new(&costs, &sensors, cap, 5678);
+        solver.construct(&sensors);
+        solver.local_search(&sensors);
+        solver.iterate((rps * sensors.len() as f64) as usize, 10);
+        solver.local_search(&sensors);
+        println!(
+            "| {cap} | {} | {} | {:.1} |",
+            solver.total(),
+            solver.routes().len(),
+            t.elapsed().as_secs_f64()
+        );
+    }
+}
