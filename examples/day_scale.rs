@@ -100,6 +100,19 @@ fn main() {
     match chromium() {
         None => println!("chromium: not installed, page load not measured"),
         Some(bin) => {
+            // The browser's own start-up and dump, on an empty page.
+            let blank = out.join("blank.html");
+            std::fs::write(
+                &blank,
+                "<!DOCTYPE html><html><body data-ready-ms=\"0\"></body></html>\n",
+            )
+            .unwrap();
+            for run in 1..=2 {
+                let (wall, _, _) = load_in_chromium(&bin, &blank);
+                println!(
+                    "chromium on an empty page {run}: {wall:.2} s wall (start-up and dump only)"
+                );
+            }
             for run in 1..=3 {
                 let (wall, ready, errors) = load_in_chromium(&bin, &page_path);
                 println!(
