@@ -2,11 +2,18 @@
 //! parallel with rayon, each re-checked by the referee, summarised in one
 //! table or JSON object.
 //!
+//! With a [`Shard`] it plans only that share of the pairs (see
+//! [`crate::shard`]); with `resume` it takes a pair whose reports are
+//! already written and pass the referee from disk ([`job::finished`])
+//! instead of planning it again.
+//!
 //! The summary's statistics are computed by [`Summary::from_rows`], which is
-//! pure and unit-tested; this module decides nothing about printing beyond
-//! the summary's own text and JSON forms.
+//! pure and unit-tested (and also rebuilds a sharded batch's summary in
+//! `merge`); this module decides nothing about printing beyond the
+//! summary's own text and JSON forms.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use chrono::NaiveDate;
@@ -16,6 +23,7 @@ use crate::error::Error;
 use crate::geometry::Point;
 use crate::job::{self, Job};
 use crate::plan::Effort;
+use crate::shard::{self, Shard};
 use crate::source::DataSource;
 
 /// What to run.
@@ -43,6 +51,14 @@ pub struct BatchConfig {
     /// Also draw every flight's map as `map-DD-MM-YYYY.png` beside its
     /// reports (only when `out` is set).
     pub render: bool,
+    /// Plan only this share of the pairs ([`shard::members`]).
+    pub shard: Option<Shard>,
+    /// Take pairs whose outputs are already in `out` and pass the referee
+    /// from there instead of planning them (only when `out` is set).
+    pub resume: bool,
+    /// A test hook: stop (as if killed, with an error and no summary) once
+    /// this many flights have been planned and written in this run.
+    pub stop_after: Option<usize>,
 }
 
 /// The result of one (day, start) pair.
@@ -109,11 +125,23 @@ pub struct Summary {
     pub wall_seconds: f64,
 }
 
-fn median(sorted: &[f64]) -> f64 {
+/// The median of sorted values (the mean of the middle two for an even
+/// count; 0 for none).
+pub(crate) fn median(sorted: &[f64]) -> f64 {
     match sorted.len() {
         0 => 0.0,
         n if n % 2 == 1 => sorted[n / 2],
         n => 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]),
+    }
+}
+
+/// The 95th percentile of sorted values, by nearest rank (0 for none).
+pub(crate) fn p95(sorted: &[usize]) -> usize {
+    if sorted.is_empty() {
+        0
+    } else {
+        let rank = (0.95 * sorted.len() as f64).ceil() as usize;
+        sorted[rank.clamp(1, sorted.len()) - 1]
     }
 }
 
@@ -126,12 +154,7 @@ impl Summary {
         moves.sort_unstable();
         let movesf: Vec<f64> = moves.iter().map(|&m| m as f64).collect();
         let n = planned.len().max(1) as f64;
-        let p95 = if moves.is_empty() {
-            0
-        } else {
-            let rank = (0.95 * moves.len() as f64).ceil() as usize;
-            moves[rank.clamp(1, moves.len()) - 1]
-        };
+        let p95 = p95(&moves);
         let bounds: Vec<(usize, usize)> =
             planned.iter().filter_map(|r| r.lower_bound.map(|b| (r.moves, b))).collect();
         let nb = bounds.len().max(1) as f64;
@@ -184,7 +207,7 @@ impl Summary {
             .map(|r| {
                 serde_json::json!({
                     "date": r.date.to_string(),
-                    "start": format!("{},{}", r.start.y, r.start.x),
+                    "start": shard::start_text(r.start),
                     "moves": r.moves,
                     "lower_bound": r.lower_bound,
                     "gap": r.lower_bound.map(|b| r.moves as i64 - b as i64),
@@ -192,6 +215,7 @@ impl Summary {
                     "sensors": r.sensors,
                     "legal": r.legal,
                     "complete": r.complete,
+                    "failure": r.failure,
                     "plan_seconds": r.plan_seconds,
                     "metres": r.metres,
                     "duration_seconds": r.duration_seconds,
@@ -278,8 +302,10 @@ fn out_dir(out: &std::path::Path, start: Point, many: bool) -> PathBuf {
     }
 }
 
-/// Runs the batch.
-pub fn run(source: &dyn DataSource, cfg: &BatchConfig) -> Result<Summary, Error> {
+/// Runs the batch: every pair, or the pairs of `cfg.shard`, in the order
+/// the batch enumerates them. Returns the summary and how many pairs were
+/// taken from disk (`cfg.resume`).
+pub fn run(source: &dyn DataSource, cfg: &BatchConfig) -> Result<(Summary, usize), Error> {
     if cfg.starts.is_empty() {
         return Err(Error::Usage("no start positions given".into()));
     }
@@ -287,14 +313,30 @@ pub fn run(source: &dyn DataSource, cfg: &BatchConfig) -> Result<Summary, Error>
         return Err(Error::Usage("no days to fly".into()));
     }
     let days = &cfg.dates;
-    let pairs: Vec<(NaiveDate, Point)> =
+    let mut pairs: Vec<(NaiveDate, Point)> =
         days.iter().flat_map(|&d| cfg.starts.iter().map(move |&s| (d, s))).collect();
+    if let Some(shard) = cfg.shard {
+        let keys = shard::pair_keys(days, cfg.starts.len());
+        pairs = shard::members(&keys, shard).into_iter().map(|i| pairs[i]).collect();
+    }
     let many = cfg.starts.len() > 1;
     if let Some(out) = &cfg.out {
         for &s in &cfg.starts {
             let dir = out_dir(out, s, many);
             std::fs::create_dir_all(&dir)
                 .map_err(|source| Error::Write { path: dir.display().to_string(), source })?;
+        }
+    }
+    if let (Some(out), true) = (&cfg.out, cfg.resume) {
+        // What a killed run of this shard left half-written.
+        let mut names: std::collections::HashMap<PathBuf, std::collections::HashSet<String>> =
+            Default::default();
+        for &(date, start) in &pairs {
+            let set = names.entry(out_dir(out, start, many)).or_default();
+            set.extend(output_names(date, cfg.export, cfg.render));
+        }
+        for (dir, set) in &names {
+            job::remove_stale_temporaries(dir, set);
         }
     }
     let bar = if cfg.progress {
@@ -314,21 +356,103 @@ pub fn run(source: &dyn DataSource, cfg: &BatchConfig) -> Result<Summary, Error>
         .num_threads(cfg.jobs)
         .build()
         .map_err(|e| Error::Usage(format!("cannot start {} worker threads: {e}", cfg.jobs)))?;
+    let planned = AtomicUsize::new(0);
+    let resumed = AtomicUsize::new(0);
+    let stop = cfg.stop_after.unwrap_or(usize::MAX);
     let t0 = Instant::now();
-    let rows: Vec<Row> = pool.install(|| {
+    let rows: Vec<Option<Row>> = pool.install(|| {
         pairs
             .par_iter()
             .map(|&(date, start)| {
+                if planned.load(Ordering::SeqCst) >= stop {
+                    return None;
+                }
                 let job = Job { date, start, seed: cfg.seed, effort: cfg.effort };
                 let out = cfg.out.as_ref().map(|o| out_dir(o, start, many));
-                let row = flight_row(source, job, out, cfg.export, cfg.speed, cfg.render);
+                let done = match &out {
+                    Some(dir) if cfg.resume => {
+                        let names = output_names(date, cfg.export, cfg.render);
+                        job::finished(source, job, dir, &names[2..])
+                    }
+                    _ => None,
+                };
+                let row = match done {
+                    Some(outcome) => {
+                        resumed.fetch_add(1, Ordering::SeqCst);
+                        row_of(&outcome, cfg.speed)
+                    }
+                    None => {
+                        let row = flight_row(source, job, out, cfg.export, cfg.speed, cfg.render);
+                        planned.fetch_add(1, Ordering::SeqCst);
+                        row
+                    }
+                };
                 bar.inc(1);
-                row
+                Some(row)
             })
             .collect()
     });
     bar.finish_and_clear();
-    Ok(Summary::from_rows(rows, t0.elapsed().as_secs_f64()))
+    let Some(rows) = rows.into_iter().collect::<Option<Vec<Row>>>() else {
+        return Err(Error::Usage(format!(
+            "stopped after {} planned flights, as AQMAPS_STOP_AFTER (a test hook) asks; \
+             no summary written (rerun with --resume)",
+            planned.load(Ordering::SeqCst)
+        )));
+    };
+    Ok((Summary::from_rows(rows, t0.elapsed().as_secs_f64()), resumed.load(Ordering::SeqCst)))
+}
+
+/// The files a pair writes: its two reports, then its export and map if
+/// asked for.
+fn output_names(
+    date: NaiveDate,
+    export: Option<crate::export::Format>,
+    render: bool,
+) -> Vec<String> {
+    let mut names = vec![crate::report::flightpath_name(date), crate::report::readings_name(date)];
+    names.extend(export.map(|f| f.file_name(date)));
+    if render {
+        names.push(crate::render::map_name(date));
+    }
+    names
+}
+
+/// The summary row of a planned (or resumed) flight, before writing.
+fn row_of(outcome: &job::Outcome, speed: f64) -> Row {
+    let stats = crate::stats::FlightStats::of_outcome(outcome, speed);
+    let mut row = Row {
+        date: outcome.job.date,
+        start: outcome.job.start,
+        moves: outcome.report.moves,
+        lower_bound: outcome.plan.lower_bound,
+        sensors_read: outcome.report.sensors_read,
+        sensors: outcome.report.sensors_total,
+        legal: outcome.report.legal(),
+        complete: outcome.report.complete(),
+        plan_seconds: outcome.plan_seconds,
+        failure: None,
+        low_battery: outcome.battery_list(),
+        metres: stats.metres,
+        duration_seconds: stats.seconds,
+    };
+    let mut reasons: Vec<String> = outcome
+        .no_reading()
+        .iter()
+        .map(|(loc, _, reading)| {
+            format!("bad data: sensor {loc} was read but gave no reading ({reading:?})")
+        })
+        .collect();
+    if row.sensors_read < row.sensors {
+        reasons.push(format!("read {} of {} sensors", row.sensors_read, row.sensors));
+    }
+    if !outcome.report.returned {
+        reasons.push("did not return to the start".into());
+    }
+    if !reasons.is_empty() {
+        row.failure = Some(reasons.join("; "));
+    }
+    row
 }
 
 fn flight_row(
@@ -339,66 +463,38 @@ fn flight_row(
     speed: f64,
     render: bool,
 ) -> Row {
-    let mut row = Row {
-        date: job.date,
-        start: job.start,
-        moves: 0,
-        lower_bound: None,
-        sensors_read: 0,
-        sensors: 0,
-        legal: false,
-        complete: false,
-        plan_seconds: 0.0,
-        failure: None,
-        low_battery: Vec::new(),
-        metres: 0.0,
-        duration_seconds: 0.0,
+    let outcome = match job::run(source, job) {
+        Ok(outcome) => outcome,
+        Err(e) => {
+            return Row {
+                date: job.date,
+                start: job.start,
+                moves: 0,
+                lower_bound: None,
+                sensors_read: 0,
+                sensors: 0,
+                legal: false,
+                complete: false,
+                plan_seconds: 0.0,
+                failure: Some(e.to_string()),
+                low_battery: Vec::new(),
+                metres: 0.0,
+                duration_seconds: 0.0,
+            }
+        }
     };
-    match job::run(source, job) {
-        Err(e) => row.failure = Some(e.to_string()),
-        Ok(outcome) => {
-            row.moves = outcome.report.moves;
-            row.lower_bound = outcome.plan.lower_bound;
-            row.sensors_read = outcome.report.sensors_read;
-            row.sensors = outcome.report.sensors_total;
-            row.legal = outcome.report.legal();
-            row.complete = outcome.report.complete();
-            row.plan_seconds = outcome.plan_seconds;
-            row.low_battery = outcome.battery_list();
-            let stats = crate::stats::FlightStats::of_outcome(&outcome, speed);
-            row.metres = stats.metres;
-            row.duration_seconds = stats.seconds;
-            let mut reasons: Vec<String> = outcome
-                .no_reading()
-                .iter()
-                .map(|(loc, _, reading)| {
-                    format!("bad data: sensor {loc} was read but gave no reading ({reading:?})")
-                })
-                .collect();
-            if row.sensors_read < row.sensors {
-                reasons.push(format!("read {} of {} sensors", row.sensors_read, row.sensors));
-            }
-            if !outcome.report.returned {
-                reasons.push("did not return to the start".into());
-            }
-            if !reasons.is_empty() {
-                row.failure = Some(reasons.join("; "));
-            }
-            if let Some(dir) = out {
-                if let Err(e) = job::write_reports(&dir, &outcome).and_then(|_| {
-                    export.map_or(Ok(()), |f| {
-                        crate::export::write_beside(&dir, &outcome, f, speed).map(drop)
-                    })
-                }) {
-                    row.failure = Some(e.to_string());
-                    row.legal = false;
-                } else if let Err(e) =
-                    render.then(|| crate::render::write_map(&dir, &outcome)).transpose()
-                {
-                    row.failure = Some(e.to_string());
-                    row.legal = false;
-                }
-            }
+    let mut row = row_of(&outcome, speed);
+    if let Some(dir) = out {
+        if let Err(e) = job::write_reports(&dir, &outcome).and_then(|_| {
+            export
+                .map_or(Ok(()), |f| crate::export::write_beside(&dir, &outcome, f, speed).map(drop))
+        }) {
+            row.failure = Some(e.to_string());
+            row.legal = false;
+        } else if let Err(e) = render.then(|| crate::render::write_map(&dir, &outcome)).transpose()
+        {
+            row.failure = Some(e.to_string());
+            row.legal = false;
         }
     }
     row

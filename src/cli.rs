@@ -1,7 +1,7 @@
 //! The command line: the team's positional form
 //! `aqmaps DD MM YYYY LATITUDE LONGITUDE SEED PORT` and the subcommands
-//! `fly`, `check`, `batch`, `serve`, `export`, `render`, `view`, `world` and
-//! `fleet`.
+//! `fly`, `check`, `batch`, `merge`, `serve`, `export`, `render`, `view`,
+//! `world` and `fleet`.
 //!
 //! This is the only module that knows clap. It lowers arguments into the
 //! library's plain config types, runs the job, prints to stdout/stderr and
@@ -45,8 +45,10 @@ enum Command {
     Fly(FlyArgs),
     /// Re-check flight files against the day's data, by every rule of the spec; or, with --world and --dir, a fleet plan directory against its world.
     Check(CheckArgs),
-    /// Plan and check every (day, start) pair of a date range in parallel.
+    /// Plan and check every (day, start) pair of a date range in parallel, or every world of a list as a fleet day; optionally one shard of them.
     Batch(BatchArgs),
+    /// Merge the shard summaries (summary-K-of-N.json) of a sharded batch into the summary one unsharded run prints.
+    Merge(MergeArgs),
     /// Serve a data directory (or the sample world) over HTTP.
     Serve(ServeArgs),
     /// Export a flightpath file to QGroundControl (.plan), Mission Planner (.waypoints) or Google Earth (.kml).
@@ -173,7 +175,7 @@ struct CheckArgs {
 #[derive(Debug, Args)]
 struct BatchArgs {
     /// First day, YYYY-MM-DD.
-    #[arg(long, value_parser = parse_date, requires = "to", required_unless_present = "dates")]
+    #[arg(long, value_parser = parse_date, requires = "to", required_unless_present_any = ["dates", "worlds"])]
     from: Option<NaiveDate>,
     /// Last day (inclusive), YYYY-MM-DD.
     #[arg(long, value_parser = parse_date, requires = "from")]
@@ -182,11 +184,14 @@ struct BatchArgs {
     #[arg(long, value_delimiter = ',', value_parser = parse_date, conflicts_with_all = ["from", "to"])]
     dates: Vec<NaiveDate>,
     /// One start position LAT,LON for every day.
-    #[arg(long, value_parser = parse_start, allow_hyphen_values = true, conflicts_with = "starts", required_unless_present = "starts")]
+    #[arg(long, value_parser = parse_start, allow_hyphen_values = true, conflicts_with = "starts", required_unless_present_any = ["starts", "worlds"])]
     start: Option<Point>,
     /// A file with one start LAT,LON per line (# starts a comment).
     #[arg(long, value_name = "FILE")]
     starts: Option<PathBuf>,
+    /// Instead of days: a file listing world files (FLEET.md), one per line (# comments; relative paths are relative to the list), each planned as a fleet day into OUT/<world-name>/ (needs --out).
+    #[arg(long, value_name = "LIST", requires = "out", conflicts_with_all = ["from", "to", "dates", "start", "starts", "server", "data", "sample", "export", "render"])]
+    worlds: Option<PathBuf>,
     #[command(flatten)]
     source: SourceArgs,
     /// Worker threads (default: one per core).
@@ -210,6 +215,24 @@ struct BatchArgs {
     /// Also draw every flight's map as map-DD-MM-YYYY.png beside its reports (needs --out).
     #[arg(long, requires = "out")]
     render: bool,
+    /// Plan only shard K of N (1 <= K <= N): every N-th of the sorted (day, start) pairs or worlds, and write OUT/summary-K-of-N.json for `aqmaps merge` (needs --out).
+    #[arg(long, value_name = "K/N", requires = "out")]
+    shard: Option<String>,
+    /// Skip every pair or world whose outputs are already in OUT and pass the checker (after a killed or preempted run); needs --out.
+    #[arg(long, requires = "out")]
+    resume: bool,
+}
+
+#[derive(Debug, Args)]
+struct MergeArgs {
+    /// The output directory of the shards (holding summary-1-of-N.json ... summary-N-of-N.json).
+    dir: PathBuf,
+    /// Also write the merged summary as JSON to this file.
+    #[arg(short, long, value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// Print the merged summary as one JSON object on stdout (as batch --json does).
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -503,6 +526,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         }
         Command::Check(a) => check(a),
         Command::Batch(a) => run_batch(a),
+        Command::Merge(a) => merge(a),
         Command::Serve(a) => serve(a),
         Command::Export(a) => export(a),
         Command::Render(a) => render(a),
@@ -967,7 +991,49 @@ fn view(a: ViewArgs) -> Result<ExitCode, Error> {
     Ok(ExitCode::Success)
 }
 
+/// `AQMAPS_STOP_AFTER=N`, a test hook: a batch stops (as if killed) after
+/// planning N flights or worlds.
+fn stop_after() -> Option<usize> {
+    std::env::var("AQMAPS_STOP_AFTER").ok().and_then(|v| v.trim().parse().ok())
+}
+
+fn effort_name(e: EffortArg) -> &'static str {
+    match e {
+        EffortArg::Fast => "fast",
+        EffortArg::Default => "default",
+        EffortArg::Max => "max",
+    }
+}
+
+fn export_name(f: ExportFormatArg) -> &'static str {
+    match f {
+        ExportFormatArg::Plan => "plan",
+        ExportFormatArg::Waypoints => "waypoints",
+        ExportFormatArg::Kml => "kml",
+    }
+}
+
+/// The source as the inputs record names it: `sample`, `data DIR`
+/// (absolute, links resolved) or `server URL`.
+fn source_label(args: &SourceArgs) -> String {
+    if let Some(url) = &args.server {
+        format!("server {url}")
+    } else if let Some(dir) = &args.data {
+        let abs = std::fs::canonicalize(dir)
+            .or_else(|_| std::path::absolute(dir))
+            .unwrap_or_else(|_| dir.clone());
+        format!("data {}", abs.display())
+    } else {
+        "sample".into()
+    }
+}
+
 fn run_batch(a: BatchArgs) -> Result<ExitCode, Error> {
+    let shard =
+        a.shard.as_deref().map(crate::shard::Shard::parse).transpose().map_err(Error::Usage)?;
+    if let Some(list) = &a.worlds {
+        return run_world_batch(&a, list, shard);
+    }
     let src = source(&a.source)?;
     let starts = match (&a.start, &a.starts) {
         (Some(p), _) => vec![*p],
@@ -981,43 +1047,179 @@ fn run_batch(a: BatchArgs) -> Result<ExitCode, Error> {
         (Some(from), Some(to)) => batch::dates(from, to),
         _ => a.dates.clone(),
     };
+    let speed = crate::stats::DEFAULT_SPEED_M_S;
+    let inputs = crate::shard::Inputs::flights(
+        &dates,
+        &starts,
+        source_label(&a.source),
+        a.seed,
+        effort_name(a.effort),
+        speed,
+        a.export.map(|f| export_name(f).to_string()),
+        a.render,
+    );
+    if let (Some(out), true) = (&a.out, shard.is_some() || a.resume) {
+        std::fs::create_dir_all(out)
+            .map_err(|source| Error::Write { path: out.display().to_string(), source })?;
+        crate::shard::claim(out, &inputs)?;
+    }
     let cfg = BatchConfig {
         dates,
         starts,
         seed: a.seed,
         effort: effort(a.effort),
         jobs: a.jobs,
-        out: a.out,
+        out: a.out.clone(),
         progress: std::io::stderr().is_terminal(),
         export: a.export.map(export_format),
-        speed: crate::stats::DEFAULT_SPEED_M_S,
+        speed,
         render: a.render,
+        shard,
+        resume: a.resume,
+        stop_after: stop_after(),
     };
-    let summary = batch::run(src.as_ref(), &cfg)?;
-    if a.json {
+    let (summary, resumed) = batch::run(src.as_ref(), &cfg)?;
+    if a.resume {
+        eprintln!("resumed {resumed} of {} flights from {}", summary.flights, out_name(&a.out));
+    }
+    if let (Some(shard), Some(out)) = (shard, &a.out) {
+        let path = crate::shard::write_summary(out, shard, &inputs, summary.to_json(), resumed)?;
+        eprintln!("wrote {} (shard {shard}: {} flights)", path.display(), summary.flights);
+        if summary.flights == 0 {
+            print_flight_summary(&summary, a.json);
+            return Ok(ExitCode::Success);
+        }
+    }
+    print_flight_summary(&summary, a.json);
+    Ok(if summary.all_good() { ExitCode::Success } else { ExitCode::CheckFailed })
+}
+
+fn out_name(out: &Option<PathBuf>) -> String {
+    out.as_ref().map_or_else(|| "-".into(), |o| o.display().to_string())
+}
+
+/// Prints a flight batch's summary as `batch` does: JSON, or the table and
+/// the battery list.
+fn print_flight_summary(summary: &batch::Summary, json: bool) {
+    if json {
+        println!("{}", summary.to_json());
+        return;
+    }
+    print!("{}", summary.to_text());
+    let low: Vec<String> = summary
+        .rows
+        .iter()
+        .flat_map(|r| {
+            r.low_battery.iter().map(move |(l, b)| {
+                format!("  {} from ({}, {}): {l}  (battery {b:.1} %)", r.date, r.start.y, r.start.x)
+            })
+        })
+        .collect();
+    if !low.is_empty() {
+        println!("sensors needing a new battery ({} visits):", low.len());
+        for line in &low {
+            println!("{line}");
+        }
+    }
+}
+
+/// Prints a world batch's summary (JSON or the table) and returns its exit
+/// code: 0 all legal and complete with nothing unreachable, 4 when some
+/// sensors are unreachable, 1 when a world failed.
+fn print_world_summary(summary: &crate::fleet_batch::WorldSummary, json: bool) -> ExitCode {
+    if json {
         println!("{}", summary.to_json());
     } else {
         print!("{}", summary.to_text());
-        let low: Vec<String> = summary
-            .rows
-            .iter()
-            .flat_map(|r| {
-                r.low_battery.iter().map(move |(l, b)| {
-                    format!(
-                        "  {} from ({}, {}): {l}  (battery {b:.1} %)",
-                        r.date, r.start.y, r.start.x
-                    )
-                })
-            })
-            .collect();
-        if !low.is_empty() {
-            println!("sensors needing a new battery ({} visits):", low.len());
-            for line in &low {
-                println!("{line}");
-            }
+    }
+    if !summary.all_good() {
+        ExitCode::CheckFailed
+    } else if summary.unreachable > 0 {
+        ExitCode::Partial
+    } else {
+        ExitCode::Success
+    }
+}
+
+/// `batch --worlds LIST --out OUT`: every world of the list as a fleet day.
+fn run_world_batch(
+    a: &BatchArgs,
+    list: &Path,
+    shard: Option<crate::shard::Shard>,
+) -> Result<ExitCode, Error> {
+    use crate::fleet_batch::{parse_world_list, WorldsConfig};
+    let Some(out) = &a.out else {
+        return Err(Error::Usage("--worlds needs --out".into()));
+    };
+    let worlds = parse_world_list(&read_text_file(list)?, list)?;
+    let paths: Vec<PathBuf> = worlds.iter().map(|w| w.path.clone()).collect();
+    let inputs = crate::shard::Inputs::worlds(&paths, a.seed, effort_name(a.effort));
+    std::fs::create_dir_all(out)
+        .map_err(|source| Error::Write { path: out.display().to_string(), source })?;
+    if shard.is_some() || a.resume {
+        crate::shard::claim(out, &inputs)?;
+    }
+    let cfg = WorldsConfig {
+        worlds,
+        seed: a.seed,
+        effort: effort(a.effort),
+        jobs: a.jobs,
+        out: out.clone(),
+        progress: std::io::stderr().is_terminal(),
+        shard,
+        resume: a.resume,
+        stop_after: stop_after(),
+    };
+    let (summary, resumed) = crate::fleet_batch::run(&cfg)?;
+    if a.resume {
+        eprintln!("resumed {resumed} of {} worlds from {}", summary.worlds, out.display());
+    }
+    if let Some(shard) = shard {
+        let path = crate::shard::write_summary(out, shard, &inputs, summary.to_json(), resumed)?;
+        eprintln!("wrote {} (shard {shard}: {} worlds)", path.display(), summary.worlds);
+        if summary.worlds == 0 {
+            print_world_summary(&summary, a.json);
+            return Ok(ExitCode::Success);
         }
     }
-    Ok(if summary.all_good() { ExitCode::Success } else { ExitCode::CheckFailed })
+    Ok(print_world_summary(&summary, a.json))
+}
+
+/// `merge DIR`: the shards' summaries as one unsharded run's.
+fn merge(a: MergeArgs) -> Result<ExitCode, Error> {
+    use crate::shard::MergedSummary;
+    let merged = crate::shard::merge(&a.dir)?;
+    let json = match &merged.summary {
+        MergedSummary::Flights(s) => s.to_json(),
+        MergedSummary::Worlds(s) => s.to_json(),
+    };
+    if let Some(path) = &a.output {
+        let mut text = serde_json::to_string_pretty(&json).expect("serialises");
+        text.push('\n');
+        write_output(path, text.as_bytes())?;
+    }
+    let (items, what) = match &merged.summary {
+        MergedSummary::Flights(s) => (s.flights, "flights"),
+        MergedSummary::Worlds(s) => (s.worlds, "worlds"),
+    };
+    eprintln!(
+        "merged {} shards of {}: {items} {what} ({} resumed){}",
+        merged.shards,
+        a.dir.display(),
+        merged.resumed,
+        a.output.as_ref().map_or(String::new(), |p| format!("; wrote {}", p.display()))
+    );
+    Ok(match &merged.summary {
+        MergedSummary::Flights(s) => {
+            print_flight_summary(s, a.json);
+            if s.all_good() {
+                ExitCode::Success
+            } else {
+                ExitCode::CheckFailed
+            }
+        }
+        MergedSummary::Worlds(s) => print_world_summary(s, a.json),
+    })
 }
 
 fn serve(a: ServeArgs) -> Result<ExitCode, Error> {

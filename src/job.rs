@@ -5,8 +5,9 @@
 //! Nothing is written unless the check passed: a broken rule is an
 //! internal error. Bad data (a good battery but no usable reading) is not:
 //! such a flight is returned (it breaks no rule, but the referee's
-//! "valid" counts bad data against it). This module does not parse
-//! command lines or print.
+//! "valid" counts bad data against it). [`finished`] is the way back for
+//! `batch --resume`: the outcome of a flight already on disk, re-checked.
+//! This module does not parse command lines or print.
 
 use std::io::Write;
 use std::path::Path;
@@ -16,6 +17,7 @@ use chrono::NaiveDate;
 
 use crate::check::{self, Report};
 use crate::error::Error;
+use crate::flight::{FlightBuilder, Heading};
 use crate::geometry::Point;
 use crate::plan::{self, Effort, Plan, PlanConfig, PlanError};
 use crate::report;
@@ -168,6 +170,31 @@ pub fn write_atomically(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), Erro
     Ok(())
 }
 
+/// Removes what killed writers left in `dir` for the outputs `names`:
+/// the temporary files (or plan directories) `.NAME.RANDOM.tmp` of
+/// [`write_atomically`] and [`crate::day::write_plan_dir`], which never look
+/// like a finished output. Only for outputs no running process writes (a
+/// resumed shard's own). Errors are ignored: a leftover is only clutter.
+pub fn remove_stale_temporaries(dir: &Path, names: &std::collections::HashSet<String>) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        let name = file
+            .strip_prefix('.')
+            .and_then(|f| f.strip_suffix(".tmp"))
+            .and_then(|f| f.rsplit_once('.'))
+            .map(|(name, _random)| name);
+        if name.is_some_and(|n| names.contains(n)) {
+            let path = entry.path();
+            let _ = if path.is_dir() {
+                std::fs::remove_dir_all(&path)
+            } else {
+                std::fs::remove_file(&path)
+            };
+        }
+    }
+}
+
 /// Writes both reports of `outcome` into `dir`; returns the file names.
 pub fn write_reports(dir: &Path, outcome: &Outcome) -> Result<[String; 2], Error> {
     let fp = report::flightpath_name(outcome.job.date);
@@ -175,4 +202,67 @@ pub fn write_reports(dir: &Path, outcome: &Outcome) -> Result<[String; 2], Error
     write_atomically(dir, &fp, &outcome.flightpath)?;
     write_atomically(dir, &rd, &outcome.readings)?;
     Ok([fp, rd])
+}
+
+/// The outcome of a job whose reports are already in `dir` (and the files
+/// named in `also`, e.g. an export or a map, exist beside them), for
+/// `batch --resume`: `None` unless both reports pass the referee
+/// ([`check::check_files`]) as legal and complete for the day and start,
+/// and are byte for byte what this flight renders to. The flight is rebuilt
+/// from the file's headings and reads by the same checked steps
+/// ([`FlightBuilder`]) the planner's flight was made of, and the lower
+/// bound is computed as [`plan::plan`] computes it, so the outcome gives
+/// the same summary row as planning the job again (its `plan_seconds` is 0:
+/// nothing was planned). Anything unreadable or different gives `None`:
+/// the job is planned again.
+pub fn finished(source: &dyn DataSource, job: Job, dir: &Path, also: &[String]) -> Option<Outcome> {
+    let fp_name = report::flightpath_name(job.date);
+    let rd_name = report::readings_name(job.date);
+    if ![&fp_name, &rd_name].into_iter().chain(also).all(|n| dir.join(n).is_file()) {
+        return None;
+    }
+    let flightpath = std::fs::read(dir.join(&fp_name)).ok()?;
+    let readings = std::fs::read(dir.join(&rd_name)).ok()?;
+    let day = load_day(source, job.date).ok()?;
+    let world = day.world;
+    check_start(&world, job.start).ok()?;
+    let fp_text = std::str::from_utf8(&flightpath).ok()?;
+    let report =
+        check::check_files(fp_text, Some(std::str::from_utf8(&readings).ok()?), &world, job.start);
+    if !(report.legal() && report.complete()) {
+        return None;
+    }
+    let mut b = FlightBuilder::new(&world, job.start).ok()?;
+    for line in fp_text.lines().filter(|l| !l.trim().is_empty()) {
+        let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != 7 {
+            return None;
+        }
+        let heading = Heading::new(fields[3].trim().parse().ok()?)?;
+        let read = match fields[6].trim() {
+            "null" => None,
+            location => Some(world.sensor_index(location)?),
+        };
+        b.step(heading, read).ok()?;
+    }
+    let flight = b.finish();
+    let (mut fp_again, mut rd_again) = (Vec::new(), Vec::new());
+    report::write_flightpath(&mut fp_again, &flight, &world).ok()?;
+    report::write_readings(&mut rd_again, &flight, &world).ok()?;
+    if fp_again != flightpath || rd_again != readings {
+        return None;
+    }
+    let read: Vec<usize> = (0..world.sensors().len()).filter(|&i| flight.was_read(i)).collect();
+    let lower_bound = Some(plan::bound::lower_bound(&world, job.start, &read));
+    let plan = Plan { flight, warnings: Vec::new(), lower_bound };
+    Some(Outcome {
+        job,
+        world,
+        notes: day.notes,
+        plan,
+        flightpath,
+        readings,
+        report,
+        plan_seconds: 0.0,
+    })
 }

@@ -8,8 +8,9 @@
 //! [`world::World`] with depots; [`fleet::plan_fleet`] plans its sorties
 //! (each a flight of the same planner), [`check::check_plan`] referees the
 //! plan directory, and [`day`] writes it. [`generate`] makes synthetic city
-//! worlds for tests and benchmarks. See ARCHITECTURE.md for the map of the
-//! code.
+//! worlds for tests and benchmarks. [`batch`] and [`fleet_batch`] run many
+//! flights or fleet days, [`shard`] splits them over machines and merges
+//! the shards back. See ARCHITECTURE.md for the map of the code.
 #![warn(missing_docs)]
 
 pub mod batch;
@@ -19,6 +20,7 @@ pub mod day;
 pub mod error;
 pub mod export;
 pub mod fleet;
+pub mod fleet_batch;
 pub mod flight;
 pub mod generate;
 pub mod geometry;
@@ -27,6 +29,7 @@ pub mod plan;
 pub mod render;
 pub mod report;
 pub mod serve;
+pub mod shard;
 pub mod source;
 pub mod stats;
 pub mod view;

@@ -10,6 +10,7 @@ mod real_data;
 mod render;
 mod robust;
 mod serve;
+mod shard;
 mod util;
 mod view;
 mod world;
