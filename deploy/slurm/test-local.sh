@@ -105,7 +105,7 @@ dd if=/dev/urandom of="$T/munge/munge.key" bs=1024 count=1 status=none
 chmod 400 "$T/munge/munge.key"
 munged --force --key-file="$T/munge/munge.key" --socket="$T/munge/munge.socket" \
     --pid-file="$T/munge/munged.pid" --log-file="$T/munged.log" \
-    --seed-file="$T/munge/munged.seed" --foreground &
+    --seed-file="$T/munge/munged.seed" --foreground > "$T/munged.out" 2>&1 &
 pids+=($!)
 for _ in $(seq 50); do [ -S "$T/munge/munge.socket" ] && break; sleep 0.1; done
 [ -S "$T/munge/munge.socket" ] || die "munged did not start"
@@ -146,9 +146,9 @@ NodeName=${host} NodeAddr=127.0.0.1 CPUs=2 State=UNKNOWN
 PartitionName=local Nodes=${host} Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF="$T/slurm.conf"
-slurmctld -D -i -f "$SLURM_CONF" &
+slurmctld -D -i -f "$SLURM_CONF" > "$T/slurmctld.out" 2>&1 &
 pids+=($!)
-slurmd -D -f "$SLURM_CONF" -N "$host" &
+slurmd -D -f "$SLURM_CONF" -N "$host" > "$T/slurmd.out" 2>&1 &
 pids+=($!)
 for _ in $(seq 100); do
     state="$(sinfo -h -N -o '%t' 2>/dev/null | head -n1 || true)"
