@@ -14,7 +14,7 @@
 #    one again.
 # Prints the figures and exits 0 only if all holds. Environment: AQMAPS
 # (default: cargo build --release), DATA (default ../shared/webserver),
-# JOBS (default 2). About 4 minutes on two free cores.
+# JOBS (default 2). Three 731-day batches: about 5 minutes on two free cores.
 set -euo pipefail
 
 repo="$(cd "$(dirname "$0")/.." && pwd)"

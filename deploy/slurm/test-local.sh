@@ -21,8 +21,8 @@
 # Environment: AQMAPS (the binary; default: cargo build --release and use
 # target/release/aqmaps), DATA (default ../shared/webserver beside the
 # repository), SHARDS (default 4), FROM / TO (default the two real years),
-# KEEP=1 to keep the temporary directory. Takes about 4 minutes on two
-# free cores (two 731-day batches); not part of `cargo test` or CI.
+# KEEP=1 to keep the temporary directory. Two 731-day batches: about 3
+# minutes on two free cores; not part of `cargo test` or CI.
 set -euo pipefail
 
 repo="$(cd "$(dirname "$0")/../.." && pwd)"

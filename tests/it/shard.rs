@@ -431,7 +431,7 @@ fn a_stopped_world_shard_resumes_without_replanning() {
 
 /// The deploy scripts' own checks, opt-in (`AQMAPS_CLUSTER_TESTS=1`, as
 /// root, with `../shared/webserver`): each runs two 731-day batches (about
-/// 4 minutes), too long for CI's budget, so neither CI nor the slow suite
+/// 3-5 minutes), too long for CI's budget, so neither CI nor the slow suite
 /// runs them. `test-shards.sh`: 4 plain shards + merge equal one run, and a
 /// shard killed halfway resumes without replanning; `test-local.sh`: the
 /// same array under a real single-node Slurm.
