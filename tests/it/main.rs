@@ -11,6 +11,7 @@ mod real_data;
 mod render;
 mod robust;
 mod serve;
+mod shard;
 mod util;
 mod view;
 mod world;
