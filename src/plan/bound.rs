@@ -36,17 +36,32 @@
 //!    optimisation) is one. Costs are integers, so its ceiling is too.
 //!
 //! The bound is tested against every flight the planner produces and
-//! against a brute-force optimum on tiny worlds.
+//! against a brute-force optimum on tiny worlds. It forgets that the read
+//! point ending one leg starts the next: `plan::coupled` proves a stronger
+//! bound from exactly that ([`strongest`] takes the larger of the two).
 
 use super::graph::{Geodesic, Kind};
 use crate::geometry::{point_segment_dist, Point};
 use crate::world::{Rules, World};
 
-/// Integer leg costs of the relaxation: `cost[i][j]` for nodes where node 0
-/// is the start and node `k + 1` is sensor `sensors[k]`. Costs at node 0
-/// are the "way back" costs; add 1 to any tour cost (see step 3).
+/// The fewest moves each leg of a flight can have, one leg at a time (steps
+/// 1–4 of the module docs), for the start and `sensors` (indices into
+/// `world`): `first[k]` from the start to a read of `sensors[k]`, `back[k]`
+/// from a read of it to the end (within the return range of the start) and
+/// `leg[k][l]` between reads of `sensors[k]` and `sensors[l]`.
+#[derive(Clone, Debug)]
+pub struct LegMins {
+    /// First leg: at least one move (a read needs a move).
+    pub first: Vec<u32>,
+    /// Way back: possibly zero moves.
+    pub back: Vec<u32>,
+    /// Between two reads: at least one move.
+    pub leg: Vec<Vec<u32>>,
+}
+
+/// The per-leg minima of the relaxation (see [`LegMins`]).
 #[allow(clippy::needless_range_loop)] // a matrix filled by index
-pub fn leg_costs(world: &World, start: Point, sensors: &[usize]) -> Vec<Vec<u32>> {
+pub fn leg_mins(world: &World, start: Point, sensors: &[usize]) -> LegMins {
     let n = sensors.len();
     let mut targets: Vec<Point> = sensors.iter().map(|&i| world.sensors()[i].position).collect();
     targets.push(start);
@@ -77,28 +92,50 @@ pub fn leg_costs(world: &World, start: Point, sensors: &[usize]) -> Vec<Vec<u32>
             straight
         }
     };
-    // Round the quotient down a hair before the ceiling so that float error
-    // can only lower the bound.
-    let moves = |len: f64| -> u32 {
-        if len <= 0.0 {
-            0
-        } else {
-            (len / rules.move_length() * (1.0 - 1e-12) - 1e-9).ceil().max(0.0) as u32
-        }
-    };
-    let node_target = |i: usize| if i == 0 { n } else { i - 1 };
-    let mut cost = vec![vec![0u32; n + 1]; n + 1];
-    for i in 0..=n {
-        for j in 0..=n {
-            if i == j {
-                continue;
+    let moves = |len: f64| move_count(rules, len);
+    let mut leg = vec![vec![0u32; n]; n];
+    for i in 0..n {
+        for j in 0..n {
+            if i != j {
+                leg[i][j] = moves(dist(i, j) - 2.0 * read_range).max(1);
             }
-            let d = dist(node_target(i), node_target(j));
-            cost[i][j] = if i == 0 || j == 0 {
-                moves(d - read_range - return_range)
-            } else {
-                moves(d - 2.0 * read_range).max(1)
-            };
+        }
+    }
+    // The start is exact: a first leg of D needs ⌈(D − r)/L⌉ moves (step 3).
+    let first = (0..n).map(|i| moves(dist(n, i) - read_range).max(1)).collect();
+    let back = (0..n).map(|i| moves(dist(i, n) - read_range - return_range)).collect();
+    LegMins { first, back, leg }
+}
+
+/// The fewest whole moves of length `L` that span `len`: `⌈len / L⌉`, with
+/// the quotient rounded down a hair first so that float error can only
+/// lower it; 0 for `len ≤ 0`.
+pub fn move_count(rules: &Rules, len: f64) -> u32 {
+    if len <= 0.0 {
+        0
+    } else {
+        (len / rules.move_length() * (1.0 - 1e-12) - 1e-9).ceil().max(0.0) as u32
+    }
+}
+
+/// Integer leg costs of the relaxation: `cost[i][j]` for nodes where node 0
+/// is the start and node `k + 1` is sensor `sensors[k]`. Costs at node 0
+/// are the "way back" costs; add [`first_leg_extra`] to any tour cost (see
+/// step 3).
+pub fn leg_costs(world: &World, start: Point, sensors: &[usize]) -> Vec<Vec<u32>> {
+    costs_of(&leg_mins(world, start, sensors))
+}
+
+/// [`leg_costs`] from the per-leg minima.
+#[allow(clippy::needless_range_loop)] // a matrix filled by index
+pub fn costs_of(m: &LegMins) -> Vec<Vec<u32>> {
+    let n = m.back.len();
+    let mut cost = vec![vec![0u32; n + 1]; n + 1];
+    for i in 1..=n {
+        cost[0][i] = m.back[i - 1];
+        cost[i][0] = m.back[i - 1];
+        for j in 1..=n {
+            cost[i][j] = m.leg[i - 1][j - 1];
         }
     }
     cost
@@ -201,8 +238,13 @@ pub fn lower_bound(world: &World, start: Point, sensors: &[usize]) -> usize {
     if sensors.is_empty() {
         return 1;
     }
-    let extra = first_leg_extra(world.rules());
-    let cost = leg_costs(world, start, sensors);
+    pairwise_bound(world.rules(), &leg_mins(world, start, sensors))
+}
+
+/// [`lower_bound`] from the per-leg minima (non-empty).
+pub fn pairwise_bound(rules: &Rules, mins: &LegMins) -> usize {
+    let extra = first_leg_extra(rules);
+    let cost = costs_of(mins);
     if cost.len() <= BRUTE_FORCE_NODES {
         // Small enough to find the cheapest tour itself.
         return (brute_force_tour(&cost) as usize + extra).max(1);
@@ -210,6 +252,30 @@ pub fn lower_bound(world: &World, start: Point, sensors: &[usize]) -> usize {
     let hk = held_karp(&cost);
     // Costs are integers: the cheapest tour is at least the ceiling.
     ((hk - 1e-6).ceil().max(0.0) as usize + extra).max(1)
+}
+
+/// Which lower bound to compute.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Strength {
+    /// The pairwise relaxation ([`lower_bound`]): milliseconds.
+    #[default]
+    Pairwise,
+    /// The stronger of that and the shared-read-point bound
+    /// ([`strongest`]): a few tenths of a second for a campus day.
+    Strong,
+}
+
+/// The stronger of the pairwise bound ([`lower_bound`]) and the
+/// shared-read-point bound (`plan::coupled`, up to its
+/// [`coupled::MAX_SENSORS`](super::coupled::MAX_SENSORS) sensors). Both are
+/// proofs, so their maximum is one too.
+pub fn strongest(world: &World, start: Point, sensors: &[usize]) -> usize {
+    if sensors.is_empty() {
+        return 1;
+    }
+    let mins = leg_mins(world, start, sensors);
+    let pairwise = pairwise_bound(world.rules(), &mins);
+    super::coupled::lower_bound(world, start, sensors, &mins).map_or(pairwise, |s| s.max(pairwise))
 }
 
 /// Up to this many nodes (start included) the relaxation is solved exactly.

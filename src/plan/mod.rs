@@ -20,7 +20,9 @@
 
 pub mod beam;
 pub mod bound;
+pub mod coupled;
 pub mod diskpath;
+pub mod disks;
 pub mod fallback;
 pub mod graph;
 pub mod tour;

@@ -1,0 +1,681 @@
+//! The shared-read-point lower bound: consecutive legs share the read point
+//! between them, which the pairwise bound (`plan::bound`) forgets.
+//!
+//! # The argument
+//!
+//! Take any legal flight from `s` with `K` moves that reads the sensors
+//! `v₁ … vₙ` in this order at points `p₁ … pₙ`; write `v₀ = vₙ₊₁ = s`, let
+//! `k₀` be the moves before the first read, `kⱼ` those between the reads of
+//! `vⱼ` and `vⱼ₊₁`, and `kₙ ≥ 0` those after the last read, so that
+//! `K = k₀ + … + kₙ`. With `r` the read range, `ρ` the return range and `L`
+//! the move length:
+//!
+//! 1. `pⱼ` is within `r` of `vⱼ`; a leg of `k` moves spans at most `k·L`,
+//!    so `pⱼ` is within `r + kⱼ₋₁·L` of `vⱼ₋₁` (within `k₀·L` of `s` for
+//!    `j = 1`: the start is exact) and within `r + kⱼ·L` of `vⱼ₊₁` (within
+//!    `ρ + kₙ·L` of `s` for `j = n`: the flight ends within `ρ` of `s`).
+//!    Each `kⱼ` is also at least the obstacle-aware pairwise minimum of its
+//!    leg, `P(vⱼ, vⱼ₊₁)` ([`bound::leg_mins`]).
+//! 2. So for the triple `(a, b, c) = (vⱼ₋₁, vⱼ, vⱼ₊₁)` the pair
+//!    `(k₁, k₂) = (kⱼ₋₁, kⱼ)` is one for which `k₁ ≥ P(a, b)`, `k₂ ≥ P(b, c)`
+//!    and the closed disks `B(b, r)`, `B(a, r + k₁L)`, `B(c, r + k₂L)` (the
+//!    start and end variants as in step 1) have a common point, namely `pⱼ`.
+//!    The least `k₁ + k₂` over such pairs is `W(a, b, c)`, so
+//!    `kⱼ₋₁ + kⱼ ≥ W(vⱼ₋₁, vⱼ, vⱼ₊₁)`. The disk test ([`disks::may_meet`])
+//!    may only err towards "they meet", which only lowers `W`.
+//! 3. Summing over `j = 1 … n` counts every leg twice except the first and
+//!    the last: `2K ≥ P(s, v₁) + P(vₙ, s) + Σⱼ W(vⱼ₋₁, vⱼ, vⱼ₊₁)`. Writing
+//!    `W = P(a, b) + P(b, c) + δ(a, b, c)` with `δ ≥ 0`, this is
+//!    `K ≥ Σ_legs P + ½ Σⱼ δ(vⱼ₋₁, vⱼ, vⱼ₊₁)`: the pairwise tour cost plus
+//!    half the coupling terms, a quadratic travelling-salesman objective.
+//! 4. `K` is therefore at least the minimum of that objective over all read
+//!    orders, and at least any lower bound of that minimum. Tiny instances
+//!    are solved by enumeration; otherwise the linear relaxation below is
+//!    solved: arc variables `x_ij` (in- and out-degree one at every node),
+//!    triple variables `y_abc ≥ 0` tied to the arcs by
+//!    `Σ_c y_abc = x_ab` and `Σ_a y_abc = x_bc`, and subtour cuts
+//!    `Σ_{i∈S, j∉S} x_ij ≥ 1` added while the current solution breaks one.
+//!    The read order of any flight is a feasible 0/1 point of it with the
+//!    objective of step 3, so the LP optimum (with any subset of the cuts) is
+//!    at most that minimum. The LP solver meets each row within `1e-7`; the
+//!    bound subtracts [`LP_MARGIN`] from its optimum before rounding up
+//!    (moves are whole).
+//!
+//! The pairwise bound is a special case (drop every `δ`), so the stronger of
+//! the two is reported (`plan::bound::strongest`). Pure computation, no I/O;
+//! more than [`MAX_SENSORS`] sensors are left to the pairwise bound (the
+//! triple count grows as `n³`).
+
+use super::bound::{self, LegMins};
+use super::disks::{may_meet, Disk};
+use crate::geometry::Point;
+use crate::world::World;
+use microlp::{ComparisonOp, OptimizationDirection, Problem, Variable};
+
+/// Above this many sensors the shared-point bound is not computed.
+pub const MAX_SENSORS: usize = 60;
+/// Up to this many sensors the orders are enumerated (the exact minimum).
+pub const ENUMERATE_SENSORS: usize = 7;
+/// Subtracted from the LP optimum before the ceiling (solver tolerance).
+pub const LP_MARGIN: f64 = 1e-3;
+/// The coupling the bound's LP uses.
+pub const COUPLING: Coupling = Coupling::Split;
+/// The neighbours on each side of a sensor whose triples keep their
+/// coupling in the LP (the rest are pooled at no cost).
+pub const NEIGHBOURS: usize = 10;
+/// At most this many rounds of subtour cuts (each round adds every violated
+/// cut found; stopping early only weakens the bound).
+const CUT_ROUNDS: usize = 60;
+
+/// The quadratic-TSP instance of step 3: node 0 is the start, node `k + 1`
+/// the `k`-th sensor.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// Sensors.
+    pub n: usize,
+    /// `p[i][j]`: the pairwise minimum of the leg from node `i` to node `j`.
+    pub p: Vec<Vec<u32>>,
+    /// `delta[(a·(n+1) + b)·(n+1) + c]`: the coupling term of the triple.
+    pub delta: Vec<u32>,
+}
+
+impl Model {
+    fn nodes(&self) -> usize {
+        self.n + 1
+    }
+
+    /// The coupling term of `(a, b, c)`.
+    pub fn delta(&self, a: usize, b: usize, c: usize) -> u32 {
+        let m = self.nodes();
+        self.delta[(a * m + b) * m + c]
+    }
+
+    /// The triples a tour can use: centre `b` a sensor, `a ≠ b ≠ c`, and
+    /// `a ≠ c` unless the start is the only other node.
+    fn triples(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        let m = self.nodes();
+        (1..m).flat_map(move |b| {
+            (0..m)
+                .flat_map(move |a| (0..m).map(move |c| (a, b, c)))
+                .filter(move |&(a, _, c)| a != b && c != b && (a != c || m == 2))
+        })
+    }
+
+    /// Twice the objective of step 3 for a read order (node numbers).
+    pub fn twice_cost(&self, order: &[usize]) -> u64 {
+        let mut prev = 0;
+        let mut total = 0u64;
+        for (j, &b) in order.iter().enumerate() {
+            let next = order.get(j + 1).copied().unwrap_or(0);
+            total += 2 * u64::from(self.p[prev][b]) + u64::from(self.delta(prev, b, next));
+            prev = b;
+        }
+        total + 2 * u64::from(self.p[prev][0])
+    }
+
+    /// The least moves of a flight along a read order (node numbers) by
+    /// step 2 alone: the pairwise minima plus the fewest extra moves
+    /// `e_j ≥ 0` on the legs with `e_{j−1} + e_j ≥ δ_j` at every read (a
+    /// dynamic programme over the extra moves of the leg in).
+    pub fn chain_cost(&self, order: &[usize]) -> u64 {
+        let top = self.delta.iter().copied().max().unwrap_or(0) as usize;
+        // best[e]: the least extras so far with `e` on the leg into `b`.
+        let mut best: Vec<u64> = (0..=top as u64).collect();
+        let mut prev = 0;
+        let mut pairwise = 0u64;
+        for (j, &b) in order.iter().enumerate() {
+            let next = order.get(j + 1).copied().unwrap_or(0);
+            pairwise += u64::from(self.p[prev][b]);
+            let d = self.delta(prev, b, next) as usize;
+            // suffix[e]: the least of best[e..].
+            let mut suffix = best.clone();
+            for e in (0..top).rev() {
+                suffix[e] = suffix[e].min(suffix[e + 1]);
+            }
+            let out: Vec<u64> =
+                (0..=top).map(|e_out| suffix[d.saturating_sub(e_out)] + e_out as u64).collect();
+            best = out;
+            prev = b;
+        }
+        pairwise + u64::from(self.p[prev][0]) + best.iter().copied().min().unwrap_or(0)
+    }
+}
+
+/// The triple costs of step 2 for `sensors` of `world` flown from `start`.
+#[allow(clippy::needless_range_loop)] // matrices by index
+pub fn model(world: &World, start: Point, sensors: &[usize], mins: &LegMins) -> Model {
+    let n = sensors.len();
+    let m = n + 1;
+    let rules = world.rules();
+    let (r, rho, l) = (rules.read_range(), rules.return_range(), rules.move_length());
+    let pos =
+        |node: usize| if node == 0 { start } else { world.sensors()[sensors[node - 1]].position };
+    let mut p = vec![vec![0u32; m]; m];
+    for i in 1..m {
+        p[0][i] = mins.first[i - 1];
+        p[i][0] = mins.back[i - 1];
+        for j in 1..m {
+            p[i][j] = mins.leg[i - 1][j - 1];
+        }
+    }
+    // The disk a read point must lie in, seen from the node before (`k`
+    // moves earlier) or after it (`k` moves later).
+    let before = |a: usize, k: u32| {
+        if a == 0 {
+            Disk::new(start, l * f64::from(k))
+        } else {
+            Disk::new(pos(a), r + l * f64::from(k))
+        }
+    };
+    let after = |c: usize, k: u32| {
+        let base = if c == 0 { rho } else { r };
+        Disk::new(pos(c), base + l * f64::from(k))
+    };
+    // Beyond this many moves a disk around the neighbour covers the whole
+    // read disk of `b`, so more moves cannot help.
+    let cover = |from: usize, b: usize| bound::move_count(rules, pos(from).dist(pos(b)) + r) + 1;
+    let mut delta = vec![0u32; m * m * m];
+    let model = Model { n, p, delta: Vec::new() };
+    for (a, b, c) in model.triples() {
+        let (p1, p2) = (model.p[a][b], model.p[b][c]);
+        let (m1, m2) = (cover(a, b).max(p1), cover(c, b).max(p2));
+        let centre = Disk::new(pos(b), r);
+        let mut w = m1 + m2; // always feasible: the read disk inside both
+        'total: for total in p1 + p2..m1 + m2 {
+            for k1 in p1..=(total - p2).min(m1) {
+                let k2 = total - k1;
+                if k2 <= m2 && may_meet(&[centre, before(a, k1), after(c, k2)]) {
+                    w = total;
+                    break 'total;
+                }
+            }
+        }
+        delta[(a * m + b) * m + c] = w - p1 - p2;
+    }
+    Model { delta, ..model }
+}
+
+/// The least objective over all read orders (small `n` only): twice the
+/// halved objective of step 3, or the moves of [`Model::chain_cost`].
+pub fn enumerate(model: &Model, coupling: Coupling) -> u64 {
+    let mut rest: Vec<usize> = (1..=model.n).collect();
+    let mut best = u64::MAX;
+    permute(&mut rest, 0, &mut |o| {
+        let c = match coupling {
+            Coupling::Halved => model.twice_cost(o),
+            Coupling::Split => model.chain_cost(o),
+        };
+        best = best.min(c);
+    });
+    best
+}
+
+fn permute(v: &mut Vec<usize>, k: usize, f: &mut impl FnMut(&[usize])) {
+    if k == v.len() {
+        f(v);
+        return;
+    }
+    for i in k..v.len() {
+        v.swap(k, i);
+        permute(v, k + 1, f);
+        v.swap(k, i);
+    }
+}
+
+/// How the coupling terms enter the linear relaxation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coupling {
+    /// Half of each `δ` (step 3 as written).
+    Halved,
+    /// Each arc carries its extra moves `e_ab ≥ 0` beyond `P(a, b)`, and a
+    /// triple in use needs `e_ab + e_bc ≥ δ(a, b, c)` (step 2 itself): see
+    /// [`lp_relaxation`].
+    Split,
+}
+
+/// The optimum of the linear relaxation of step 4 (the objective of step 3,
+/// not doubled), or `None` if the solver fails.
+///
+/// With [`Coupling::Split`] the objective is `Σ P·x + Σ e` and each triple
+/// splits its `δ·y_abc` into a share `u_abc ∈ [0, δ·y_abc]` taken from the arc
+/// in and the rest from the arc out, each arc's shares summing to at most its
+/// `e` (`Σ_c u_abc ≤ e_ab`, `Σ_a (δ·y_abc − u_abc) ≤ e_bc`). A flight's order
+/// with `e` its legs' extra moves is feasible (`u = min(e_ab, δ)`; one triple
+/// uses each arc at each end), so this is a relaxation too, and it is at
+/// least the halved one (every `e_ab` is at least both of its sums).
+pub fn lp_relaxation(model: &Model, coupling: Coupling, neighbours: usize) -> Option<f64> {
+    let m = model.nodes();
+    let split = coupling == Coupling::Split;
+    let mut pb = Problem::new(OptimizationDirection::Minimize);
+    let mut x: Vec<Vec<Option<Variable>>> = vec![vec![None; m]; m];
+    let mut e: Vec<Vec<Option<Variable>>> = vec![vec![None; m]; m];
+    for i in 0..m {
+        for j in 0..m {
+            if i != j {
+                x[i][j] = Some(pb.add_var(f64::from(model.p[i][j]), (0.0, 1.0)));
+                if split {
+                    e[i][j] = Some(pb.add_var(1.0, (0.0, f64::INFINITY)));
+                }
+            }
+        }
+    }
+    let arc = |i: usize, j: usize| x[i][j].expect("an arc");
+    for i in 0..m {
+        let out: Vec<(Variable, f64)> =
+            (0..m).filter(|&j| j != i).map(|j| (arc(i, j), 1.0)).collect();
+        pb.add_constraint(out, ComparisonOp::Eq, 1.0);
+        let inc: Vec<(Variable, f64)> =
+            (0..m).filter(|&j| j != i).map(|j| (arc(j, i), 1.0)).collect();
+        pb.add_constraint(inc, ComparisonOp::Eq, 1.0);
+    }
+    // Triple variables, centre by centre. Only the neighbours `a` (before)
+    // and `c` (after) that some costly triple (`δ > 0`) at `b` involves get
+    // triple variables of their own; the others are pooled into one "free"
+    // neighbour on each side whose triples all cost nothing. A flight's
+    // order still has a 0/1 point of the same cost (its triple at `b`, or
+    // the pooled one when its `δ` is 0), so this stays a relaxation, with a
+    // tenth of the variables (about 10 % of the triples have `δ > 0`).
+    let valid = |a: usize, c: usize| a != c || m == 2;
+    for b in 1..m {
+        let others: Vec<usize> = (0..m).filter(|&o| o != b).collect();
+        let costly = |a: usize, c: usize| valid(a, c) && model.delta(a, b, c) > 0;
+        let mut ins: Vec<usize> =
+            others.iter().copied().filter(|&a| others.iter().any(|&c| costly(a, c))).collect();
+        let mut outs: Vec<usize> =
+            others.iter().copied().filter(|&c| others.iter().any(|&a| costly(a, c))).collect();
+        // Keep the nearest `neighbours` on each side (by leg cost; ties by
+        // node): pooling more can only lower the optimum.
+        ins.sort_by_key(|&a| (model.p[a][b], a));
+        ins.truncate(neighbours);
+        ins.sort_unstable();
+        outs.sort_by_key(|&c| (model.p[b][c], c));
+        outs.truncate(neighbours);
+        outs.sort_unstable();
+        if ins.is_empty() {
+            continue; // no coupling at this sensor
+        }
+        let mut in_rows: Vec<Vec<(Variable, f64)>> = vec![Vec::new(); m];
+        let mut out_rows: Vec<Vec<(Variable, f64)>> = vec![Vec::new(); m];
+        let (mut free_in, mut free_out) = (Vec::new(), Vec::new());
+        // Split: the shares taken from the arc in, and the rest from the arc out.
+        let mut share_in: Vec<Vec<(Variable, f64)>> = vec![Vec::new(); m];
+        let mut share_out: Vec<Vec<(Variable, f64)>> = vec![Vec::new(); m];
+        for &a in &ins {
+            for &c in outs.iter().filter(|&&c| valid(a, c)) {
+                let d = f64::from(model.delta(a, b, c));
+                let y = pb.add_var(if split { 0.0 } else { 0.5 * d }, (0.0, 1.0));
+                in_rows[a].push((y, 1.0));
+                out_rows[c].push((y, 1.0));
+                if split && d > 0.0 {
+                    let u = pb.add_var(0.0, (0.0, d));
+                    pb.add_constraint([(u, 1.0), (y, -d)], ComparisonOp::Le, 0.0);
+                    share_in[a].push((u, 1.0));
+                    share_out[c].push((y, d));
+                    share_out[c].push((u, -1.0));
+                }
+            }
+            let y = pb.add_var(0.0, (0.0, 1.0));
+            in_rows[a].push((y, 1.0));
+            free_out.push((y, 1.0));
+        }
+        for &c in &outs {
+            let y = pb.add_var(0.0, (0.0, 1.0));
+            free_in.push((y, 1.0));
+            out_rows[c].push((y, 1.0));
+        }
+        let y = pb.add_var(0.0, (0.0, 1.0));
+        free_in.push((y, 1.0));
+        free_out.push((y, 1.0));
+        for &a in &ins {
+            let mut row = std::mem::take(&mut in_rows[a]);
+            row.push((arc(a, b), -1.0));
+            pb.add_constraint(row, ComparisonOp::Eq, 0.0);
+        }
+        free_in.extend(others.iter().filter(|a| !ins.contains(a)).map(|&a| (arc(a, b), -1.0)));
+        pb.add_constraint(free_in, ComparisonOp::Eq, 0.0);
+        for &c in &outs {
+            let mut row = std::mem::take(&mut out_rows[c]);
+            row.push((arc(b, c), -1.0));
+            pb.add_constraint(row, ComparisonOp::Eq, 0.0);
+        }
+        free_out.extend(others.iter().filter(|c| !outs.contains(c)).map(|&c| (arc(b, c), -1.0)));
+        pb.add_constraint(free_out, ComparisonOp::Eq, 0.0);
+        if split {
+            for (o, (i, j)) in
+                ins.iter().map(|&a| (a, (a, b))).chain(outs.iter().map(|&c| (c, (b, c))))
+            {
+                let row = if i == o && j == b {
+                    std::mem::take(&mut share_in[o])
+                } else {
+                    std::mem::take(&mut share_out[o])
+                };
+                if !row.is_empty() {
+                    let mut row = row;
+                    row.push((e[i][j].expect("an arc"), -1.0));
+                    pb.add_constraint(row, ComparisonOp::Le, 0.0);
+                }
+            }
+        }
+    }
+    // Start from the cuts the tour LP of the pairwise costs needs (cheap,
+    // and mostly the ones needed here), then add what this LP still breaks.
+    let mut seen = tour_cuts(model);
+    for s in &seen {
+        pb.add_constraint(cut_row(&x, s), ComparisonOp::Ge, 1.0);
+    }
+    let sol = pb.solve().ok()?.into_solution().ok()?;
+    Some(cut_loop(sol, &x, &mut seen)?.objective())
+}
+
+/// The arcs out of `s` (a subtour cut's left-hand side).
+fn cut_row(x: &[Vec<Option<Variable>>], s: &[bool]) -> Vec<(Variable, f64)> {
+    let m = x.len();
+    (0..m)
+        .filter(|&i| s[i])
+        .flat_map(|i| (0..m).filter(|&j| !s[j]).map(move |j| (i, j)))
+        .filter_map(|(i, j)| x[i][j].map(|v| (v, 1.0)))
+        .collect()
+}
+
+/// Adds violated subtour cuts (not in `seen`) to a solved LP until none is
+/// left or [`CUT_ROUNDS`] rounds are done.
+fn cut_loop(
+    mut sol: microlp::Solution,
+    x: &[Vec<Option<Variable>>],
+    seen: &mut Vec<Vec<bool>>,
+) -> Option<microlp::Solution> {
+    let m = x.len();
+    for _ in 0..CUT_ROUNDS {
+        let val: Vec<Vec<f64>> = (0..m)
+            .map(|i| (0..m).map(|j| x[i][j].map_or(0.0, |v| sol.var_value(v).max(0.0))).collect())
+            .collect();
+        let cuts: Vec<Vec<bool>> =
+            subtour_cuts(&val).into_iter().filter(|s| !seen.contains(s)).collect();
+        if cuts.is_empty() {
+            break;
+        }
+        for s in cuts {
+            sol = sol
+                .add_constraint(cut_row(x, &s), ComparisonOp::Ge, 1.0)
+                .ok()?
+                .into_solution()
+                .ok()?;
+            seen.push(s);
+        }
+    }
+    Some(sol)
+}
+
+/// The subtour cuts that the LP of the pairwise tour (arcs only) needs.
+#[allow(clippy::needless_range_loop)] // matrices by index
+fn tour_cuts(model: &Model) -> Vec<Vec<bool>> {
+    let m = model.nodes();
+    let mut pb = Problem::new(OptimizationDirection::Minimize);
+    let mut x: Vec<Vec<Option<Variable>>> = vec![vec![None; m]; m];
+    for i in 0..m {
+        for j in 0..m {
+            if i != j {
+                x[i][j] = Some(pb.add_var(f64::from(model.p[i][j]), (0.0, 1.0)));
+            }
+        }
+    }
+    for i in 0..m {
+        let out: Vec<(Variable, f64)> = (0..m).filter_map(|j| x[i][j].map(|v| (v, 1.0))).collect();
+        pb.add_constraint(out, ComparisonOp::Eq, 1.0);
+        let inc: Vec<(Variable, f64)> = (0..m).filter_map(|j| x[j][i].map(|v| (v, 1.0))).collect();
+        pb.add_constraint(inc, ComparisonOp::Eq, 1.0);
+    }
+    let mut seen = Vec::new();
+    if let Some(sol) = pb.solve().ok().and_then(|o| o.into_solution().ok()) {
+        // Whatever this finds is valid; a failure just starts from nothing.
+        let _ = cut_loop(sol, &x, &mut seen);
+    }
+    seen
+}
+
+/// Node sets `S ∋ 0` whose arcs out carry less than one unit in `x` (one per
+/// sensor `t` cut off from the start by a minimum cut).
+fn subtour_cuts(x: &[Vec<f64>]) -> Vec<Vec<bool>> {
+    let m = x.len();
+    let mut cuts: Vec<Vec<bool>> = Vec::new();
+    for t in 1..m {
+        let (flow, side) = max_flow(x, 0, t);
+        if flow < 1.0 - 1e-6 && !cuts.contains(&side) {
+            cuts.push(side);
+        }
+    }
+    cuts
+}
+
+/// Edmonds–Karp on a dense capacity matrix: the flow value from `s` to `t`
+/// and the source side of a minimum cut.
+#[allow(clippy::needless_range_loop)] // a dense matrix by index
+fn max_flow(cap: &[Vec<f64>], s: usize, t: usize) -> (f64, Vec<bool>) {
+    let m = cap.len();
+    let mut res: Vec<Vec<f64>> = cap.to_vec();
+    let mut flow = 0.0;
+    loop {
+        let mut parent = vec![usize::MAX; m];
+        parent[s] = s;
+        let mut queue = std::collections::VecDeque::from([s]);
+        while let Some(u) = queue.pop_front() {
+            for v in 0..m {
+                if parent[v] == usize::MAX && res[u][v] > 1e-9 {
+                    parent[v] = u;
+                    queue.push_back(v);
+                }
+            }
+        }
+        if parent[t] == usize::MAX {
+            return (flow, parent.iter().map(|&p| p != usize::MAX).collect());
+        }
+        let mut push = f64::INFINITY;
+        let mut v = t;
+        while v != s {
+            push = push.min(res[parent[v]][v]);
+            v = parent[v];
+        }
+        let mut v = t;
+        while v != s {
+            let u = parent[v];
+            res[u][v] -= push;
+            res[v][u] += push;
+            v = u;
+        }
+        flow += push;
+    }
+}
+
+/// The shared-read-point bound on the moves of a flight from `start` that
+/// reads (at least) `sensors` of `world`, or `None` for more than
+/// [`MAX_SENSORS`] sensors or if the LP solver fails.
+pub fn lower_bound(
+    world: &World,
+    start: Point,
+    sensors: &[usize],
+    mins: &LegMins,
+) -> Option<usize> {
+    if sensors.is_empty() || sensors.len() > MAX_SENSORS {
+        return None;
+    }
+    let model = model(world, start, sensors, mins);
+    if sensors.len() <= ENUMERATE_SENSORS {
+        // Whole moves: the halved objective rounds up.
+        return Some(match COUPLING {
+            Coupling::Halved => enumerate(&model, COUPLING).div_ceil(2),
+            Coupling::Split => enumerate(&model, COUPLING),
+        } as usize);
+    }
+    let value = lp_relaxation(&model, COUPLING, NEIGHBOURS)?;
+    Some((value - LP_MARGIN).ceil().max(1.0) as usize)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flight::Heading;
+    use crate::world::{Reading, Sensor, CONFINEMENT};
+
+    fn world(points: &[(f64, f64)]) -> World {
+        let sensors = points
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, y))| Sensor {
+                location: format!("s.n.{i}"),
+                position: Point::new(x, y),
+                battery: 50.0,
+                reading: Reading::Value(10.0),
+            })
+            .collect();
+        World::new(sensors, vec![], CONFINEMENT).unwrap()
+    }
+
+    /// The fewest moves of any legal flight from `start` reading every
+    /// sensor and returning, by iterative deepening over all 36 headings
+    /// (exact spec ranges, no planner margins), pruned by an admissible
+    /// estimate of the moves still needed. Tiny worlds only.
+    fn brute_force_optimum(w: &World, start: Point, limit: usize) -> usize {
+        let rules = w.rules();
+        let (r, rho, l) = (rules.read_range(), rules.return_range(), rules.move_length());
+        let pos: Vec<Point> = w.sensors().iter().map(|s| s.position).collect();
+        let n = pos.len();
+        let need = |p: Point, read: u32| -> usize {
+            // Straight-line lengths still to fly, in whole moves.
+            // (An estimate a hair low: moves can only be whole.)
+            let whole = |len: f64| (len / l - 1e-9).ceil().max(0.0) as usize;
+            let mut worst = whole(p.dist(start) - rho);
+            for u in (0..n).filter(|&u| read & (1 << u) == 0) {
+                let via = p.dist(pos[u]) - r + (pos[u].dist(start) - r - rho).max(0.0);
+                worst = worst.max(whole(via).max(1));
+            }
+            worst
+        };
+        fn dfs(
+            w: &World,
+            start: Point,
+            p: Point,
+            read: u32,
+            depth: usize,
+            limit: usize,
+            need: &dyn Fn(Point, u32) -> usize,
+        ) -> bool {
+            let rules = w.rules();
+            let n = w.sensors().len();
+            let full = (1u32 << n) - 1;
+            if depth > 0 && read == full && p.dist2(start) < rules.return_range().powi(2) {
+                return true;
+            }
+            if depth == limit || depth + need(p, read) > limit {
+                return false;
+            }
+            for h in Heading::ALL {
+                let q = rules.apply(h, p);
+                if !w.move_is_legal(p, q) {
+                    continue;
+                }
+                let r2 = rules.read_range().powi(2);
+                for u in (0..n).filter(|&u| read & (1 << u) == 0) {
+                    if q.dist2(w.sensors()[u].position) < r2
+                        && dfs(w, start, q, read | (1 << u), depth + 1, limit, need)
+                    {
+                        return true;
+                    }
+                }
+                if dfs(w, start, q, read, depth + 1, limit, need) {
+                    return true;
+                }
+            }
+            false
+        }
+        (1..=limit)
+            .find(|&k| dfs(w, start, start, 0, 0, k, &need))
+            .expect("a flight within the limit")
+    }
+
+    #[test]
+    fn on_tiny_worlds_pairwise_le_shared_le_the_true_optimum() {
+        let start = Point::new(-3.1890, 55.9444);
+        let layouts: [&[(f64, f64)]; 5] = [
+            &[(-3.1880, 55.9444)],
+            &[(-3.1884, 55.9447)],
+            &[(-3.1885, 55.9444), (-3.1880, 55.9444)],
+            &[(-3.1885, 55.9446), (-3.1885, 55.9442)],
+            &[(-3.1886, 55.9447), (-3.1882, 55.9443), (-3.1887, 55.9441)],
+        ];
+        let mut stronger = 0;
+        for pts in layouts {
+            let w = world(pts);
+            let all: Vec<usize> = (0..pts.len()).collect();
+            let mins = bound::leg_mins(&w, start, &all);
+            let pairwise = bound::pairwise_bound(w.rules(), &mins);
+            let shared = lower_bound(&w, start, &all, &mins).expect("tiny worlds are enumerated");
+            let opt = brute_force_optimum(&w, start, 12);
+            assert!(pairwise <= shared, "{pts:?}: pairwise {pairwise} > shared {shared}");
+            assert!(shared <= opt, "{pts:?}: shared bound {shared} > optimum {opt}");
+            stronger += usize::from(shared > pairwise);
+        }
+        assert!(stronger >= 2, "the shared point raised the bound on only {stronger} worlds");
+    }
+
+    #[test]
+    fn a_straight_pass_couples_its_legs_and_a_turn_back_does_not() {
+        // On one line: the start, sensor A 6 moves east, B 6 moves further,
+        // C between them.
+        let s = Point::new(-3.1900, 55.9444);
+        let w = world(&[(-3.1882, 55.9444), (-3.1864, 55.9444), (-3.1873, 55.9444)]);
+        let mins = bound::leg_mins(&w, s, &[0, 1, 2]);
+        let m = model(&w, s, &[0, 1, 2], &mins);
+        // Start → A → B: reaching A's disk from the start in 6 moves leaves
+        // the read point on its west half, 6 more moves from B's disk; 7
+        // moves reach its east edge, 5 from B's: W = 12, pairwise 6 + 5.
+        assert_eq!((m.p[0][1], m.p[1][2]), (6, 5));
+        assert_eq!(m.delta(0, 1, 2), 1);
+        // B → A → C turns back: the east edge of A's disk serves both legs.
+        assert_eq!(m.delta(2, 1, 3), 0);
+    }
+
+    /// On random abstract instances the LP relaxation never exceeds the
+    /// enumerated minimum, and its cuts make it at least the relaxation of
+    /// the pairwise costs alone where the couplings vanish.
+    #[test]
+    #[allow(clippy::needless_range_loop)] // matrices by index
+    fn the_lp_never_exceeds_the_enumerated_minimum() {
+        let mut seed = 99u64;
+        let mut next = |k: u64| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 33) % k) as u32
+        };
+        for n in 2..=7usize {
+            for round in 0..6 {
+                let m = n + 1;
+                let mut p = vec![vec![0u32; m]; m];
+                for i in 0..m {
+                    for j in 0..m {
+                        if i != j {
+                            p[i][j] = 1 + next(6);
+                        }
+                    }
+                }
+                let delta =
+                    (0..m * m * m).map(|_| if round % 2 == 0 { next(4) } else { 0 }).collect();
+                let model = Model { n, p, delta };
+                let lp =
+                    lp_relaxation(&model, Coupling::Halved, usize::MAX).expect("the LP solves");
+                let opt = enumerate(&model, Coupling::Halved) as f64 / 2.0;
+                assert!(lp <= opt + 1e-6, "n={n}: LP {lp} > optimum {opt}");
+                let split =
+                    lp_relaxation(&model, Coupling::Split, usize::MAX).expect("the LP solves");
+                let chain = enumerate(&model, Coupling::Split) as f64;
+                assert!(split <= chain + 1e-6, "n={n}: split LP {split} > optimum {chain}");
+                assert!(split >= lp - 1e-6, "n={n}: split LP {split} below the halved {lp}");
+                assert!(chain >= opt, "n={n}: chain {chain} below the halved optimum {opt}");
+                if round % 2 == 1 {
+                    // Without couplings, the subtour LP of a 3-node tour is exact.
+                    if n == 2 {
+                        assert!((lp - opt).abs() < 1e-6, "n=2: LP {lp} vs {opt}");
+                    }
+                }
+            }
+        }
+    }
+}
