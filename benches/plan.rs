@@ -40,7 +40,13 @@ fn sample_pipeline(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("load+plan+check+render", |b| {
         b.iter(|| {
-            let job = Job { date, start: START, seed: 5678, effort: Effort::Default };
+            let job = Job {
+                date,
+                start: START,
+                seed: 5678,
+                effort: Effort::Default,
+                bound: Default::default(),
+            };
             let outcome = job::run(&src, job).expect("the sample day flies");
             assert!(outcome.complete());
             outcome.flightpath.len() + outcome.readings.len()

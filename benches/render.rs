@@ -20,6 +20,7 @@ fn sample_map() -> MapData {
         start: Point::new(-3.188396, 55.944425),
         seed: 5678,
         effort: Effort::Fast,
+        bound: Default::default(),
     };
     let outcome = job::run(&SampleSource::new(), job).expect("the sample day flies");
     MapData::from_outcome(&outcome).expect("a map")

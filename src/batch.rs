@@ -29,6 +29,8 @@ pub struct BatchConfig {
     pub seed: u64,
     /// Planner effort.
     pub effort: Effort,
+    /// Which lower bound each flight reports.
+    pub bound: crate::plan::bound::Strength,
     /// Worker threads (0 = one per core).
     pub jobs: usize,
     /// Where to write every flight's reports, if anywhere.
@@ -66,6 +68,8 @@ pub struct Row {
     pub complete: bool,
     /// Seconds spent planning.
     pub plan_seconds: f64,
+    /// Seconds spent on the strong lower bound (0 with the pairwise one).
+    pub bound_seconds: f64,
     /// Why the pair failed, if it did.
     pub failure: Option<String>,
     /// Visited sensors with a low battery: (address, battery %).
@@ -105,6 +109,10 @@ pub struct Summary {
     pub median_plan_seconds: f64,
     /// Longest planning time.
     pub max_plan_seconds: f64,
+    /// Mean time per flight spent on the strong lower bound (0 without it).
+    pub mean_bound_seconds: f64,
+    /// Flights whose lower bound exceeds their moves (a broken proof; 0).
+    pub bound_above_moves: usize,
     /// Wall-clock time of the whole batch.
     pub wall_seconds: f64,
 }
@@ -150,6 +158,8 @@ impl Summary {
             mean_plan_seconds: times.iter().sum::<f64>() / n,
             median_plan_seconds: median(&times),
             max_plan_seconds: times.last().copied().unwrap_or(0.0),
+            mean_bound_seconds: planned.iter().map(|r| r.bound_seconds).sum::<f64>() / n,
+            bound_above_moves: bounds.iter().filter(|&&(m, b)| b > m).count(),
             wall_seconds,
             rows,
         }
@@ -193,6 +203,7 @@ impl Summary {
                     "legal": r.legal,
                     "complete": r.complete,
                     "plan_seconds": r.plan_seconds,
+                    "bound_seconds": r.bound_seconds,
                     "metres": r.metres,
                     "duration_seconds": r.duration_seconds,
                     "low_battery": r.low_battery.iter()
@@ -214,6 +225,8 @@ impl Summary {
             "mean_plan_seconds": self.mean_plan_seconds,
             "median_plan_seconds": self.median_plan_seconds,
             "max_plan_seconds": self.max_plan_seconds,
+            "mean_bound_seconds": self.mean_bound_seconds,
+            "bound_above_moves": self.bound_above_moves,
             "wall_seconds": self.wall_seconds,
             "mean_metres": crate::stats::mean(planned().map(|r| r.metres)),
             "mean_duration_seconds": crate::stats::mean(planned().map(|r| r.duration_seconds)),
@@ -244,6 +257,12 @@ impl Summary {
             "planning time      mean {:.3} s  median {:.3} s  max {:.3} s",
             self.mean_plan_seconds, self.median_plan_seconds, self.max_plan_seconds
         );
+        if self.mean_bound_seconds > 0.0 {
+            let _ = writeln!(s, "bound time         mean {:.3} s", self.mean_bound_seconds);
+        }
+        if self.bound_above_moves > 0 {
+            let _ = writeln!(s, "BOUND ABOVE MOVES  {} flights (a bug)", self.bound_above_moves);
+        }
         let _ = writeln!(s, "wall time          {:.1} s", self.wall_seconds);
         let failures: Vec<&Row> = self.failures().collect();
         if !failures.is_empty() {
@@ -319,7 +338,7 @@ pub fn run(source: &dyn DataSource, cfg: &BatchConfig) -> Result<Summary, Error>
         pairs
             .par_iter()
             .map(|&(date, start)| {
-                let job = Job { date, start, seed: cfg.seed, effort: cfg.effort };
+                let job = Job { date, start, seed: cfg.seed, effort: cfg.effort, bound: cfg.bound };
                 let out = cfg.out.as_ref().map(|o| out_dir(o, start, many));
                 let row = flight_row(source, job, out, cfg.export, cfg.speed, cfg.render);
                 bar.inc(1);
@@ -349,6 +368,7 @@ fn flight_row(
         legal: false,
         complete: false,
         plan_seconds: 0.0,
+        bound_seconds: 0.0,
         failure: None,
         low_battery: Vec::new(),
         metres: 0.0,
@@ -364,6 +384,7 @@ fn flight_row(
             row.legal = outcome.report.legal();
             row.complete = outcome.report.complete();
             row.plan_seconds = outcome.plan_seconds;
+            row.bound_seconds = outcome.bound_seconds;
             row.low_battery = outcome.battery_list();
             let stats = crate::stats::FlightStats::of_outcome(&outcome, speed);
             row.metres = stats.metres;
@@ -419,6 +440,7 @@ mod tests {
             legal: true,
             complete: ok,
             plan_seconds: secs,
+            bound_seconds: 0.0,
             failure: (!ok).then(|| "read 30 of 33 sensors".to_string()),
             low_battery: vec![],
             metres: moves as f64 * 25.0,

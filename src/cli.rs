@@ -111,6 +111,21 @@ enum EffortArg {
     Max,
 }
 
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum BoundArg {
+    /// The pairwise relaxation (each leg on its own): milliseconds.
+    Pairwise,
+    /// Also the shared-read-point bound (consecutive legs share the read point between them; an LP): a few tenths of a second a day, about 6 moves higher.
+    Strong,
+}
+
+fn bound_strength(b: BoundArg) -> crate::plan::bound::Strength {
+    match b {
+        BoundArg::Pairwise => crate::plan::bound::Strength::Pairwise,
+        BoundArg::Strong => crate::plan::bound::Strength::Strong,
+    }
+}
+
 #[derive(Debug, Args)]
 struct FlyArgs {
     /// The day to fly, YYYY-MM-DD (2020-01-01 to 2021-12-31 on the team's server).
@@ -130,6 +145,9 @@ struct FlyArgs {
     /// Planning effort: more effort, fewer moves.
     #[arg(long, value_enum, default_value = "default")]
     effort: EffortArg,
+    /// Which proven lower bound to report (summary, --json, --render title).
+    #[arg(long, value_enum, default_value = "pairwise")]
+    bound: BoundArg,
     /// Print a JSON summary of the flight on stdout.
     #[arg(long)]
     json: bool,
@@ -201,6 +219,9 @@ struct BatchArgs {
     /// Planning effort.
     #[arg(long, value_enum, default_value = "default")]
     effort: EffortArg,
+    /// Which proven lower bound each flight reports (rows, mean bound and gap).
+    #[arg(long, value_enum, default_value = "strong")]
+    bound: BoundArg,
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     json: bool,
@@ -227,6 +248,9 @@ struct RenderArgs {
     /// The day, YYYY-MM-DD (default: from the file name readings-DD-MM-YYYY.geojson).
     #[arg(long, value_parser = parse_date)]
     date: Option<NaiveDate>,
+    /// Which proven lower bound the title shows.
+    #[arg(long, value_enum, default_value = "pairwise")]
+    bound: BoundArg,
 }
 
 #[derive(Debug, Args)]
@@ -241,6 +265,9 @@ struct ViewArgs {
     /// The day, YYYY-MM-DD, for readings and batteries (default: from the file name).
     #[arg(long, value_parser = parse_date)]
     date: Option<NaiveDate>,
+    /// Which proven lower bound the title shows.
+    #[arg(long, value_enum, default_value = "pairwise")]
+    bound: BoundArg,
     /// The flightpath file, for the move of every read (default: flightpath-DD-MM-YYYY.txt beside the readings).
     #[arg(long, value_name = "FILE")]
     flightpath: Option<PathBuf>,
@@ -489,6 +516,7 @@ fn run_spec(a: SpecArgs) -> Result<ExitCode, Error> {
         start: Point::new(a.longitude, a.latitude),
         seed: a.seed,
         effort: Effort::Default,
+        bound: crate::plan::bound::Strength::Pairwise,
     };
     let src = http_source(&format!("http://localhost:{}", a.port));
     fly(&src, job, Path::new("."), false, None, crate::stats::DEFAULT_SPEED_M_S, false)
@@ -498,7 +526,13 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
     match cli.command {
         Command::Fly(a) => {
             let src = source(&a.source)?;
-            let job = Job { date: a.date, start: a.start, seed: a.seed, effort: effort(a.effort) };
+            let job = Job {
+                date: a.date,
+                start: a.start,
+                seed: a.seed,
+                effort: effort(a.effort),
+                bound: bound_strength(a.bound),
+            };
             fly(src.as_ref(), job, &a.out, a.json, a.export.map(export_format), a.speed, a.render)
         }
         Command::Check(a) => check(a),
@@ -944,7 +978,8 @@ fn render(a: RenderArgs) -> Result<ExitCode, Error> {
         )));
     }
     let src = source(&a.source)?;
-    let loaded = crate::view::load(&a.readings, src.as_ref(), a.date, None)?;
+    let loaded =
+        crate::view::load(&a.readings, src.as_ref(), a.date, None, bound_strength(a.bound))?;
     for note in loaded.notes.iter().filter(|n| !n.contains("flightpath file")) {
         eprintln!("aqmaps: note: {note}");
     }
@@ -958,7 +993,13 @@ fn render(a: RenderArgs) -> Result<ExitCode, Error> {
 
 fn view(a: ViewArgs) -> Result<ExitCode, Error> {
     let src = source(&a.source)?;
-    let loaded = crate::view::load(&a.readings, src.as_ref(), a.date, a.flightpath.as_deref())?;
+    let loaded = crate::view::load(
+        &a.readings,
+        src.as_ref(),
+        a.date,
+        a.flightpath.as_deref(),
+        bound_strength(a.bound),
+    )?;
     for note in &loaded.notes {
         eprintln!("aqmaps: note: {note}");
     }
@@ -986,6 +1027,7 @@ fn run_batch(a: BatchArgs) -> Result<ExitCode, Error> {
         starts,
         seed: a.seed,
         effort: effort(a.effort),
+        bound: bound_strength(a.bound),
         jobs: a.jobs,
         out: a.out,
         progress: std::io::stderr().is_terminal(),

@@ -17,6 +17,7 @@ use chrono::NaiveDate;
 use crate::check::{self, Report};
 use crate::error::Error;
 use crate::geometry::Point;
+use crate::plan::bound::Strength;
 use crate::plan::{self, Effort, Plan, PlanConfig, PlanError};
 use crate::report;
 use crate::source::{load_day, DataSource};
@@ -33,6 +34,9 @@ pub struct Job {
     pub seed: u64,
     /// How hard the planner tries.
     pub effort: Effort,
+    /// Which lower bound the plan reports (the planner itself computes the
+    /// pairwise one; `Strong` adds the shared-read-point bound).
+    pub bound: Strength,
 }
 
 /// A planned, rendered and checked flight.
@@ -53,6 +57,9 @@ pub struct Outcome {
     pub report: Report,
     /// Seconds spent planning.
     pub plan_seconds: f64,
+    /// Seconds spent on the strong lower bound (0 for the pairwise one,
+    /// which is part of planning).
+    pub bound_seconds: f64,
 }
 
 impl Outcome {
@@ -124,6 +131,16 @@ pub fn run(source: &dyn DataSource, job: Job) -> Result<Outcome, Error> {
             other => Error::Usage(other.to_string()),
         })?;
     let plan_seconds = t0.elapsed().as_secs_f64();
+    let mut plan = plan;
+    let t1 = Instant::now();
+    if job.bound == Strength::Strong {
+        let read: Vec<usize> =
+            (0..world.sensors().len()).filter(|&i| plan.flight.was_read(i)).collect();
+        let strong = plan::bound::strongest(&world, job.start, &read);
+        plan.lower_bound = Some(plan.lower_bound.map_or(strong, |b| b.max(strong)));
+    }
+    let bound_seconds =
+        if job.bound == Strength::Strong { t1.elapsed().as_secs_f64() } else { 0.0 };
     let mut flightpath = Vec::new();
     let mut readings = Vec::new();
     report::write_flightpath(&mut flightpath, &plan.flight, &world)
@@ -142,7 +159,17 @@ pub fn run(source: &dyn DataSource, job: Job) -> Result<Outcome, Error> {
     if let Some(first) = report.violations.first() {
         return Err(Error::IllegalFlight(first.to_string()));
     }
-    Ok(Outcome { job, world, notes: day.notes, plan, flightpath, readings, report, plan_seconds })
+    Ok(Outcome {
+        job,
+        world,
+        notes: day.notes,
+        plan,
+        flightpath,
+        readings,
+        report,
+        plan_seconds,
+        bound_seconds,
+    })
 }
 
 /// Writes `bytes` to `dir/name` atomically: a temporary file in the same

@@ -42,12 +42,13 @@ pub fn flightpath_beside(readings: &Path) -> Option<PathBuf> {
 /// batteries and readings are loaded from `source` if it has them. When
 /// `flightpath` is `None` a flightpath file beside the readings is used if
 /// there is one, for the move of every read. With the day's data, the
-/// title gets the planner's lower bound on the moves.
+/// title gets the proven lower bound on the moves (`bound` says which).
 pub fn load(
     readings: &Path,
     source: &dyn DataSource,
     date: Option<NaiveDate>,
     flightpath: Option<&Path>,
+    bound: crate::plan::bound::Strength,
 ) -> Result<Loaded, Error> {
     let read = crate::source::read_text_file;
     let text = read(readings)?;
@@ -64,7 +65,7 @@ pub fn load(
         Some(d) => match load_day(source, d) {
             Ok(day) => {
                 let matched = map.add_day(&day.world);
-                map.lower_bound = lower_bound(&map, &day.world);
+                map.lower_bound = lower_bound(&map, &day.world, bound);
                 if matched < map.sensors.len() {
                     notes.push(format!(
                         "{} of {} sensors are not in {}'s data for {d}: is the data source right? \
@@ -96,7 +97,11 @@ pub fn load(
 /// The planner's proven lower bound for a flight from the map's start
 /// reading the map's visited sensors, when they are all in `world` and the
 /// start is a free position.
-fn lower_bound(map: &MapData, world: &crate::world::World) -> Option<usize> {
+fn lower_bound(
+    map: &MapData,
+    world: &crate::world::World,
+    bound: crate::plan::bound::Strength,
+) -> Option<usize> {
     let start = *map.path.first()?;
     if !world.position_is_free(start) {
         return None;
@@ -107,7 +112,13 @@ fn lower_bound(map: &MapData, world: &crate::world::World) -> Option<usize> {
         .filter(|s| s.visited())
         .map(|s| world.sensor_index(&s.location))
         .collect();
-    Some(crate::plan::bound::lower_bound(world, start, &read?))
+    let read = read?;
+    Some(match bound {
+        crate::plan::bound::Strength::Pairwise => {
+            crate::plan::bound::lower_bound(world, start, &read)
+        }
+        crate::plan::bound::Strength::Strong => crate::plan::bound::strongest(world, start, &read),
+    })
 }
 
 fn base64(bytes: &[u8]) -> String {

@@ -45,6 +45,33 @@ fn fly_json_lists_low_batteries() {
     assert!(low.iter().all(|s| s["battery"].as_f64().unwrap() < 10.0));
 }
 
+#[test]
+fn fly_bound_strong_reports_the_stronger_proof() {
+    // Same day, same flight: the strong bound is at least the pairwise one
+    // and still below the moves, in the summary and in --json.
+    let fly = |bound: &str| {
+        let dir = tempfile::tempdir().unwrap();
+        let args = ["fly", "--date", "2020-01-01", "--start", START, "--json", "--bound", bound];
+        let out = run_in(dir.path(), &args);
+        assert_eq!(code(&out), 0, "{}", stderr(&out));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let (b, m) = (v["lower_bound"].as_u64().unwrap(), v["moves"].as_u64().unwrap());
+        assert!(
+            stderr(&out).contains(&format!("(lower bound {b}, gap {})", m - b)),
+            "{}",
+            stderr(&out)
+        );
+        (b, m)
+    };
+    let (pairwise, moves) = fly("pairwise");
+    let (strong, same) = fly("strong");
+    assert_eq!(moves, same);
+    assert!(
+        pairwise < strong && strong <= moves,
+        "pairwise {pairwise}, strong {strong}, moves {moves}"
+    );
+}
+
 #[track_caller]
 fn check_refused(args: &[&str], code_expected: i32, message: &str) {
     let dir = tempfile::tempdir().unwrap();
@@ -224,11 +251,16 @@ fn batch_on_the_sample_world_summarises_and_writes() {
         "wall_seconds",
         "failures",
         "mean_gap",
+        "mean_bound_seconds",
+        "bound_above_moves",
     ] {
         assert!(v.get(key).is_some(), "batch --json lacks {key}");
     }
     assert_eq!(v["flights"], 3);
     assert_eq!(v["complete"], 3);
+    // batch reports the strong bound by default, and it holds.
+    assert_eq!(v["bound_above_moves"], 0);
+    assert!(v["mean_bound_seconds"].as_f64().unwrap() > 0.0);
     assert_eq!(files(&dir.path().join("o")).len(), 6);
 }
 

@@ -43,7 +43,13 @@ fn start() -> Point {
 fn outcome() -> &'static Outcome {
     static O: OnceLock<Outcome> = OnceLock::new();
     O.get_or_init(|| {
-        let job = Job { date: date(), start: start(), seed: 5678, effort: Effort::Fast };
+        let job = Job {
+            date: date(),
+            start: start(),
+            seed: 5678,
+            effort: Effort::Fast,
+            bound: Default::default(),
+        };
         let o = job::run(&SampleSource::new(), job).expect("the sample day flies");
         assert!(o.complete(), "the sample flight reads everything and returns");
         o

@@ -11,6 +11,7 @@ use std::process::Command;
 
 use aqmaps::geometry::Point;
 use aqmaps::job::{self, Job};
+use aqmaps::plan::bound::Strength;
 use aqmaps::plan::Effort;
 use aqmaps::source::DirSource;
 use chrono::{Datelike, NaiveDate};
@@ -31,12 +32,18 @@ fn slow_suite_data() -> Option<PathBuf> {
 
 /// Flies every date from `start`, asserts each flight is legal, complete
 /// and above its lower bound, writes the reports into `out`; returns moves.
-fn fly_all(web: &Path, dates: &[NaiveDate], start: Point, out: &Path) -> Vec<usize> {
+fn fly_all(
+    web: &Path,
+    dates: &[NaiveDate],
+    start: Point,
+    out: &Path,
+    bound: Strength,
+) -> Vec<usize> {
     let src = DirSource::new(web).unwrap();
     dates
         .par_iter()
         .map(|&date| {
-            let job = Job { date, start, seed: 5678, effort: Effort::Default };
+            let job = Job { date, start, seed: 5678, effort: Effort::Default, bound };
             let o = job::run(&src, job).unwrap_or_else(|e| panic!("{date}: {e}"));
             let r = &o.report;
             assert!(
@@ -92,7 +99,9 @@ fn every_real_day_from_the_markers_start_is_legal_complete_and_returned() {
     let dates: Vec<NaiveDate> = from.iter_days().take_while(|d| *d <= to).collect();
     assert_eq!(dates.len(), 731);
     let out = tempfile::tempdir().unwrap();
-    let moves = fly_all(&web, &dates, start, out.path());
+    // The pairwise bound here (the strong one costs a few tenths of a second
+    // a flight; `aqmaps batch` checks it on all 731 days, see the README).
+    let moves = fly_all(&web, &dates, start, out.path(), Strength::Pairwise);
     referee(&web, out.path(), start, &dates);
     let mean = moves.iter().sum::<usize>() as f64 / moves.len() as f64;
     let max = *moves.iter().max().unwrap();
@@ -119,7 +128,8 @@ fn the_24_dd_mm_days_from_the_spec_start() {
         .flat_map(|&y| (1..=12).map(move |m| NaiveDate::from_ymd_opt(y, m, m).unwrap()))
         .collect();
     let out = tempfile::tempdir().unwrap();
-    fly_all(&web, &dates, start, out.path());
+    // The strong bound: never above any of these 24 flights.
+    fly_all(&web, &dates, start, out.path(), Strength::Strong);
     referee(&web, out.path(), start, &dates);
 }
 
@@ -137,7 +147,7 @@ fn max_effort_is_never_worse_than_default_and_sometimes_better() {
         .map(|d| {
             let date = NaiveDate::parse_from_str(d, "%Y-%m-%d").unwrap();
             let fly = |effort| {
-                let job = Job { date, start, seed: 5678, effort };
+                let job = Job { date, start, seed: 5678, effort, bound: Default::default() };
                 let o = job::run(&src, job).unwrap_or_else(|e| panic!("{date}: {e}"));
                 assert!(o.complete(), "{date} {effort:?}: incomplete");
                 o.report.moves

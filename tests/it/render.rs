@@ -40,7 +40,7 @@ pub fn sample_source() -> DirSource {
 }
 
 pub fn sample_map() -> MapData {
-    aqmaps::view::load(&sample_readings(), &sample_source(), None, None)
+    aqmaps::view::load(&sample_readings(), &sample_source(), None, None, Default::default())
         .expect("the sample flight loads")
         .map
 }
@@ -291,7 +291,8 @@ fn text_shows_with_only_the_bundled_font() {
 #[test]
 fn a_fresh_outcome_maps_with_its_lower_bound_and_reads() {
     let start = Point::new(-3.188396, 55.944425);
-    let job = Job { date: date(), start, seed: 5678, effort: Effort::Fast };
+    let job =
+        Job { date: date(), start, seed: 5678, effort: Effort::Fast, bound: Default::default() };
     let outcome = job::run(&SampleSource::new(), job).unwrap();
     let map = MapData::from_outcome(&outcome).unwrap();
     assert_eq!(map.moves(), outcome.plan.flight.moves().len());

@@ -680,6 +680,14 @@ fn check_case(spec: &WorldSpec, effort: Effort, stats: &Stats) -> Result<(), Tes
         "lower bound {bound} for a flight of {} moves",
         flight.moves().len()
     );
+    // So is the strong bound (the shared-read-point one where it is larger).
+    let read: Vec<usize> = (0..n).filter(|&i| flight.was_read(i)).collect();
+    let strong = aqmaps::plan::bound::strongest(world, start, &read);
+    prop_assert!(
+        bound <= strong && strong <= flight.moves().len(),
+        "strong bound {strong} (pairwise {bound}) for a flight of {} moves",
+        flight.moves().len()
+    );
     Stats::add(&stats.read, flight.reads());
 
     let mut warned: HashMap<usize, &str> = HashMap::new();

@@ -68,7 +68,8 @@ fn hostile_names_stay_text() {
 
 #[test]
 fn load_finds_the_date_the_day_and_the_flightpath() {
-    let loaded = view::load(&sample_readings(), &sample_source(), None, None).unwrap();
+    let loaded =
+        view::load(&sample_readings(), &sample_source(), None, None, Default::default()).unwrap();
     assert!(loaded.notes.is_empty(), "{:?}", loaded.notes);
     assert_eq!(loaded.map.date.unwrap().to_string(), "2020-01-01");
     assert!(loaded.map.sensors.iter().all(|s| s.battery.is_some() && s.read_at.is_some()));
@@ -77,13 +78,13 @@ fn load_finds_the_date_the_day_and_the_flightpath() {
     let tmp = tempfile::tempdir().unwrap();
     let copy = tmp.path().join("flight.geojson");
     std::fs::copy(sample_readings(), &copy).unwrap();
-    let loaded = view::load(&copy, &sample_source(), None, None).unwrap();
+    let loaded = view::load(&copy, &sample_source(), None, None, Default::default()).unwrap();
     assert_eq!(loaded.map.date, None);
     assert!(loaded.map.sensors.iter().all(|s| s.battery.is_none() && s.read_at.is_none()));
     assert_eq!(loaded.notes.len(), 2, "{:?}", loaded.notes);
     // With the date given, the day's data is back.
     let date = chrono::NaiveDate::from_ymd_opt(2020, 1, 1).unwrap();
-    let loaded = view::load(&copy, &sample_source(), Some(date), None).unwrap();
+    let loaded = view::load(&copy, &sample_source(), Some(date), None, Default::default()).unwrap();
     assert!(loaded.map.sensors.iter().all(|s| s.battery.is_some()));
 }
 
