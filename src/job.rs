@@ -19,6 +19,7 @@ use crate::check::{self, Report};
 use crate::error::Error;
 use crate::flight::{FlightBuilder, Heading};
 use crate::geometry::Point;
+use crate::plan::bound::Strength;
 use crate::plan::{self, Effort, Plan, PlanConfig, PlanError};
 use crate::report;
 use crate::source::{load_day, DataSource};
@@ -35,6 +36,9 @@ pub struct Job {
     pub seed: u64,
     /// How hard the planner tries.
     pub effort: Effort,
+    /// Which lower bound the plan reports (the planner itself computes the
+    /// pairwise one; `Strong` adds the shared-read-point bound).
+    pub bound: Strength,
 }
 
 /// A planned, rendered and checked flight.
@@ -55,6 +59,9 @@ pub struct Outcome {
     pub report: Report,
     /// Seconds spent planning.
     pub plan_seconds: f64,
+    /// Seconds spent on the strong lower bound (0 for the pairwise one,
+    /// which is part of planning).
+    pub bound_seconds: f64,
 }
 
 impl Outcome {
@@ -126,6 +133,8 @@ pub fn run(source: &dyn DataSource, job: Job) -> Result<Outcome, Error> {
             other => Error::Usage(other.to_string()),
         })?;
     let plan_seconds = t0.elapsed().as_secs_f64();
+    let mut plan = plan;
+    let bound_seconds = strengthen(&world, job, &mut plan);
     let mut flightpath = Vec::new();
     let mut readings = Vec::new();
     report::write_flightpath(&mut flightpath, &plan.flight, &world)
@@ -144,7 +153,17 @@ pub fn run(source: &dyn DataSource, job: Job) -> Result<Outcome, Error> {
     if let Some(first) = report.violations.first() {
         return Err(Error::IllegalFlight(first.to_string()));
     }
-    Ok(Outcome { job, world, notes: day.notes, plan, flightpath, readings, report, plan_seconds })
+    Ok(Outcome {
+        job,
+        world,
+        notes: day.notes,
+        plan,
+        flightpath,
+        readings,
+        report,
+        plan_seconds,
+        bound_seconds,
+    })
 }
 
 /// Writes `bytes` to `dir/name` atomically: a temporary file in the same
@@ -254,7 +273,8 @@ pub fn finished(source: &dyn DataSource, job: Job, dir: &Path, also: &[String]) 
     }
     let read: Vec<usize> = (0..world.sensors().len()).filter(|&i| flight.was_read(i)).collect();
     let lower_bound = Some(plan::bound::lower_bound(&world, job.start, &read));
-    let plan = Plan { flight, warnings: Vec::new(), lower_bound };
+    let mut plan = Plan { flight, warnings: Vec::new(), lower_bound };
+    let bound_seconds = strengthen(&world, job, &mut plan);
     Some(Outcome {
         job,
         world,
@@ -264,5 +284,21 @@ pub fn finished(source: &dyn DataSource, job: Job, dir: &Path, also: &[String]) 
         readings,
         report,
         plan_seconds: 0.0,
+        bound_seconds,
     })
+}
+
+/// With [`Strength::Strong`], raises the plan's lower bound to the
+/// shared-read-point bound where that is stronger; returns the seconds it
+/// took (0 for the pairwise bound, which the plan already carries).
+fn strengthen(world: &World, job: Job, plan: &mut Plan) -> f64 {
+    if job.bound != Strength::Strong {
+        return 0.0;
+    }
+    let t = Instant::now();
+    let read: Vec<usize> =
+        (0..world.sensors().len()).filter(|&i| plan.flight.was_read(i)).collect();
+    let strong = plan::bound::strongest(world, job.start, &read);
+    plan.lower_bound = Some(plan.lower_bound.map_or(strong, |b| b.max(strong)));
+    t.elapsed().as_secs_f64()
 }

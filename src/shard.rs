@@ -142,6 +142,9 @@ pub struct Inputs {
     pub seed: u64,
     /// Planner effort: `fast`, `default` or `max`.
     pub effort: String,
+    /// The lower bound the rows report: `strong` or `pairwise` (flights;
+    /// empty for worlds).
+    pub bound: String,
     /// Cruise speed for the durations, m/s (flights).
     pub speed: f64,
     /// `--export` format, if any.
@@ -159,6 +162,7 @@ impl Inputs {
         source: String,
         seed: u64,
         effort: &str,
+        bound: &str,
         speed: f64,
         export: Option<String>,
         render: bool,
@@ -172,6 +176,7 @@ impl Inputs {
             worlds: Vec::new(),
             seed,
             effort: effort.into(),
+            bound: bound.into(),
             speed,
             export,
             render,
@@ -189,6 +194,7 @@ impl Inputs {
             worlds: worlds.iter().map(|p| p.display().to_string()).collect(),
             seed,
             effort: effort.into(),
+            bound: String::new(),
             speed: 0.0,
             export: None,
             render: false,
@@ -368,6 +374,8 @@ struct FlightWire {
     legal: bool,
     complete: bool,
     plan_seconds: f64,
+    #[serde(default)]
+    bound_seconds: f64,
     metres: f64,
     duration_seconds: f64,
     low_battery: Vec<LowBatteryWire>,
@@ -389,6 +397,7 @@ impl FlightWire {
             legal: self.legal,
             complete: self.complete,
             plan_seconds: self.plan_seconds,
+            bound_seconds: self.bound_seconds,
             failure: self.failure,
             low_battery: self.low_battery.into_iter().map(|l| (l.location, l.battery)).collect(),
             metres: self.metres,
