@@ -36,13 +36,14 @@ since() { python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1
 compare() { # unsharded.json merged.json
     python3 - "$1" "$2" <<'PY'
 import json, sys
-T = {"wall_seconds", "mean_plan_seconds", "median_plan_seconds", "max_plan_seconds"}
+T = {"wall_seconds", "mean_plan_seconds", "median_plan_seconds", "max_plan_seconds", "mean_bound_seconds"}
 def load(p):
     v = json.load(open(p))
     for k in T:
         v.pop(k, None)
     for r in v["per_flight"]:
         r.pop("plan_seconds", None)
+        r.pop("bound_seconds", None)
     return v
 a, b = load(sys.argv[1]), load(sys.argv[2])
 if a != b:

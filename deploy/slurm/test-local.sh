@@ -193,7 +193,7 @@ say "unsharded run: $(( t2 - t1 )) s"
 
 python3 - "$T/single.json" "$T/out/summary.json" <<'PY'
 import json, sys
-TIMINGS = {"wall_seconds", "mean_plan_seconds", "median_plan_seconds", "max_plan_seconds"}
+TIMINGS = {"wall_seconds", "mean_plan_seconds", "median_plan_seconds", "max_plan_seconds", "mean_bound_seconds"}
 def untimed(path):
     with open(path) as f:
         v = json.load(f)
@@ -201,6 +201,7 @@ def untimed(path):
         v.pop(k, None)
     for r in v["per_flight"]:
         r.pop("plan_seconds", None)
+        r.pop("bound_seconds", None)
     return v
 a, b = untimed(sys.argv[1]), untimed(sys.argv[2])
 if a != b:

@@ -39,6 +39,7 @@ fn untimed(text: &str) -> Value {
         "wall_seconds",
         "mean_plan_seconds",
         "median_plan_seconds",
+        "mean_bound_seconds",
         "max_plan_seconds",
         "mean_seconds",
         "max_seconds",
@@ -50,6 +51,7 @@ fn untimed(text: &str) -> Value {
             for r in rows {
                 let r = r.as_object_mut().unwrap();
                 r.remove("plan_seconds");
+                r.remove("bound_seconds");
                 r.remove("seconds");
             }
         }
@@ -60,7 +62,11 @@ fn untimed(text: &str) -> Value {
 /// The text summary without its timing lines (and a world line's seconds).
 fn untimed_text(text: &str) -> String {
     text.lines()
-        .filter(|l| !l.starts_with("planning time") && !l.starts_with("wall time"))
+        .filter(|l| {
+            !l.starts_with("planning time")
+                && !l.starts_with("wall time")
+                && !l.starts_with("bound time")
+        })
         .map(|l| match l.rsplit_once(", ") {
             Some((head, tail)) if l.contains(" sorties, ") && tail.ends_with(" s") => head,
             _ => l,
