@@ -230,7 +230,8 @@ pub fn write_reports(dir: &Path, outcome: &Outcome) -> Result<[String; 2], Error
 /// and are byte for byte what this flight renders to. The flight is rebuilt
 /// from the file's headings and reads by the same checked steps
 /// ([`FlightBuilder`]) the planner's flight was made of, and the lower
-/// bound is computed as [`plan::plan`] computes it, so the outcome gives
+/// bound is computed as [`plan::plan`] computes it (and strengthened as
+/// [`run`] does when the job asks for the strong one), so the outcome gives
 /// the same summary row as planning the job again (its `plan_seconds` is 0:
 /// nothing was planned). Anything unreadable or different gives `None`:
 /// the job is planned again.
