@@ -238,21 +238,10 @@ mod tests {
         };
         // Every permutation, cut into consecutive sorties at every subset
         // of the gaps.
-        fn permute(v: &mut Vec<usize>, k: usize, f: &mut dyn FnMut(&[usize])) {
-            if k == v.len() {
-                f(v);
-                return;
-            }
-            for i in k..v.len() {
-                v.swap(k, i);
-                permute(v, k + 1, f);
-                v.swap(k, i);
-            }
-        }
         let n = pts.len();
         let mut best = f64::INFINITY;
         let mut order: Vec<usize> = (0..n).collect();
-        permute(&mut order, 0, &mut |p| {
+        crate::plan::bound::permute(&mut order, 0, &mut |p| {
             for cuts in 0..(1u32 << (n - 1)) {
                 let mut total = 0.0;
                 let mut start = 0;

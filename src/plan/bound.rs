@@ -300,7 +300,10 @@ pub fn brute_force_tour(cost: &[Vec<u32>]) -> u32 {
     best
 }
 
-fn permute(v: &mut Vec<usize>, k: usize, f: &mut impl FnMut(&[usize])) {
+/// Calls `f` on every permutation of `v[k..]` (after `v[..k]`), in place
+/// by swaps (`v` is restored afterwards). The small exact cases of
+/// the bounds, here, in `plan::coupled` and in the fleet bound's tests.
+pub(crate) fn permute(v: &mut Vec<usize>, k: usize, f: &mut impl FnMut(&[usize])) {
     if k == v.len() {
         f(v);
         return;

@@ -200,7 +200,7 @@ pub fn model(world: &World, start: Point, sensors: &[usize], mins: &LegMins) -> 
 pub fn enumerate(model: &Model, coupling: Coupling) -> u64 {
     let mut rest: Vec<usize> = (1..=model.n).collect();
     let mut best = u64::MAX;
-    permute(&mut rest, 0, &mut |o| {
+    super::bound::permute(&mut rest, 0, &mut |o| {
         let c = match coupling {
             Coupling::Halved => model.twice_cost(o),
             Coupling::Split => model.chain_cost(o),
@@ -208,18 +208,6 @@ pub fn enumerate(model: &Model, coupling: Coupling) -> u64 {
         best = best.min(c);
     });
     best
-}
-
-fn permute(v: &mut Vec<usize>, k: usize, f: &mut impl FnMut(&[usize])) {
-    if k == v.len() {
-        f(v);
-        return;
-    }
-    for i in k..v.len() {
-        v.swap(k, i);
-        permute(v, k + 1, f);
-        v.swap(k, i);
-    }
 }
 
 /// How the coupling terms enter the linear relaxation.
