@@ -87,8 +87,13 @@ pub struct Estimates<'a> {
     /// Sensor positions sorted by longitude, with their order index.
     by_x: Vec<(f64, usize)>,
     /// `gain[k]`: estimated moves saved by not having to visit `order[k]`
-    /// between its neighbours in the order.
+    /// between its neighbours in the order; it picks which of several
+    /// sensors in range to read on the way (`h` counts what reads on the
+    /// way save with [`Estimates::saved`]).
     gain: Vec<f64>,
+    /// The weight of every leg between sensors in `suffix` (1, or
+    /// `1 + LEG_EXTRA` for orders with a long leg).
+    weight: f64,
 }
 
 impl<'a> Estimates<'a> {
@@ -105,6 +110,7 @@ impl<'a> Estimates<'a> {
         let leg_estimate = |d| leg_estimate(rules, d);
         let ret_estimate = |d| ret_estimate(rules, d);
         let mut suffix = vec![0.0; m + 1];
+        let mut weight = 1.0;
         if m > 0 {
             // Weighted as in `h` once everything is read: otherwise, with a
             // long way home, a drone hovering just short of the last sensor
@@ -120,7 +126,9 @@ impl<'a> Estimates<'a> {
             // city). Such orders weigh the later legs alike. No campus leg
             // is that long (the area's diagonal is under 30 moves), so
             // single flights there are unchanged.
-            let weight = if legs.iter().any(|&l| l > LONG_LEG) { 1.0 + LEG_EXTRA } else { 1.0 };
+            if legs.iter().any(|&l| l > LONG_LEG) {
+                weight = 1.0 + LEG_EXTRA;
+            }
             for k in (0..m - 1).rev() {
                 suffix[k] = weight * legs[k] + suffix[k + 1];
             }
@@ -138,18 +146,41 @@ impl<'a> Estimates<'a> {
         let gain = (0..m)
             .map(|k| if k == 0 { 0.0 } else { leg(k - 1, k) + leg(k, k + 1) - leg(k - 1, k + 1) })
             .collect();
-        Estimates { world, graph, order, suffix, start_target, by_x, gain }
+        Estimates { world, graph, order, suffix, start_target, by_x, gain, weight }
+    }
+
+    /// The leg from reading `order[a]` to reading `order[b]` (or, for
+    /// `b == m`, to being back) as `suffix` weighs it.
+    fn leg_weighted(&self, a: usize, b: usize) -> f64 {
+        let rules = self.world.rules();
+        if b < self.order.len() {
+            self.weight * leg_estimate(rules, self.graph.between(self.order[a], self.order[b]))
+        } else {
+            RETURN_WEIGHT
+                * ret_estimate(rules, self.graph.between(self.order[a], self.start_target))
+        }
     }
 
     /// The estimated moves saved by the on-the-way reads in `mask` (a
-    /// window past `next`).
+    /// window past `next`): `suffix[next]` less the legs of the order with
+    /// those sensors left out. Each run of consecutive reads `i..=j` is
+    /// cut out whole, its neighbours `i − 1` and `j + 1` (unread, or the
+    /// way back) joined by one leg, so a run of several reads is not
+    /// counted as several independent shortcuts.
     fn saved(&self, next: usize, mask: u64) -> f64 {
         let mut s = 0.0;
         let mut bits = mask;
         while bits != 0 {
-            let k = next + 1 + bits.trailing_zeros() as usize;
-            s += self.gain[k];
-            bits &= bits - 1;
+            let i = next + 1 + bits.trailing_zeros() as usize;
+            let run = (bits >> bits.trailing_zeros()).trailing_ones() as usize;
+            let j = i + run - 1;
+            // `suffix[m]` is 0, so this holds for a run ending the order too.
+            let path = self.suffix[i - 1] - self.suffix[j + 1];
+            s += path - self.leg_weighted(i - 1, j + 1);
+            // Clear the run's bits.
+            let lo = bits.trailing_zeros();
+            let run_mask = if run >= 64 { u64::MAX } else { ((1u64 << run) - 1) << lo };
+            bits &= !run_mask;
         }
         s
     }
@@ -327,6 +358,60 @@ mod tests {
     use crate::geometry::Point;
     use crate::plan::graph::Kind;
     use crate::world::{Reading, Sensor, CONFINEMENT, MAX_MOVES};
+
+    /// With on-the-way reads in `mask`, `h` counts the rest of the order
+    /// as the legs between the sensors still unread: `suffix[next] −
+    /// saved` is exactly that sum, for every `next` and every mask,
+    /// including runs of several reads (counted once per leg, where the
+    /// old per-sensor gains counted each read as a separate shortcut and
+    /// made states that had pulled a run forward look too good: a wide
+    /// beam then filled with them and died).
+    #[test]
+    fn saved_moves_are_the_legs_left_out_of_the_order() {
+        let area = crate::geometry::Rect { min_x: 0.0, min_y: 0.0, max_x: 0.01, max_y: 0.01 };
+        let spots = [
+            (0.002, 0.002),
+            (0.0025, 0.0031),
+            (0.0041, 0.0029),
+            (0.0049, 0.0052),
+            (0.0061, 0.0048),
+            (0.0072, 0.0071),
+            (0.0058, 0.0083),
+            (0.0033, 0.0079),
+        ];
+        let sensors = spots
+            .iter()
+            .enumerate()
+            .map(|(k, &(x, y))| Sensor {
+                location: format!("s.n.{k}"),
+                position: Point::new(x, y),
+                battery: 50.0,
+                reading: Reading::Value(1.0),
+            })
+            .collect();
+        let world = World::new(sensors, vec![], area).unwrap();
+        let start = Point::new(0.005, 0.001);
+        let mut targets: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
+        targets.push(start);
+        let graph = Geodesic::new(Kind::Planning, &world, &targets);
+        let order = [3, 0, 5, 1, 7, 2, 6, 4];
+        let est = Estimates::new(&world, &graph, &order, order.len());
+        let m = order.len();
+        for next in 0..m {
+            let width = m - next - 1;
+            for mask in 0..(1u64 << width) {
+                let mut unread = vec![next];
+                unread.extend((next + 1..m).filter(|&k| mask & (1 << (k - next - 1)) == 0));
+                unread.push(m);
+                let legs: f64 = unread.windows(2).map(|w| est.leg_weighted(w[0], w[1])).sum();
+                let h_rest = est.suffix[next] - est.saved(next, mask);
+                assert!(
+                    (h_rest - legs).abs() < 1e-9,
+                    "next {next} mask {mask:b}: {h_rest} against {legs}"
+                );
+            }
+        }
+    }
 
     /// One sensor 0.0066 west of the start, nothing in the way: a long way
     /// home after the only read. The beam used to hover just short of the

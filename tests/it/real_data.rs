@@ -162,3 +162,41 @@ fn max_effort_is_never_worse_than_default_and_sometimes_better() {
     let (default, max): (usize, usize) = moves.iter().fold((0, 0), |(a, b), (d, m)| (a + d, b + m));
     assert!(max < default, "max found nothing shorter on these days ({max} vs {default})");
 }
+
+/// A good read order flown backwards by ever wider beams: every beam
+/// finishes, and a wider one is never more than a move or two worse than
+/// the narrowest. On these two days the reversed order of the default
+/// flight made beams 40 to 5,000 wide die (run out of moves) while a beam
+/// 6 wide finished: `h` took a run of sensors read on the way for as many
+/// separate shortcuts, and the wide beams filled with states that had
+/// pulled runs forward.
+#[test]
+fn wider_beams_finish_a_reversed_good_order() {
+    use aqmaps::plan::beam::{search, BeamConfig, Estimates};
+    use aqmaps::plan::graph::{Geodesic, Kind};
+    use aqmaps::plan::{plan, PlanConfig};
+    let Some(web) = webserver() else { return };
+    let src = DirSource::new(&web).unwrap();
+    let start = Point::new(-3.188396, 55.944425);
+    for d in ["2020-05-05", "2020-11-11"] {
+        let date = NaiveDate::parse_from_str(d, "%Y-%m-%d").unwrap();
+        let day = aqmaps::source::load_day(&src, date).unwrap();
+        let w = &day.world;
+        let p = plan(w, start, &PlanConfig { seed: 5678, effort: Effort::Default }).unwrap();
+        let mut order: Vec<usize> = p.flight.moves().iter().filter_map(|m| m.read).collect();
+        order.reverse();
+        let mut targets: Vec<Point> = w.sensors().iter().map(|s| s.position).collect();
+        targets.push(start);
+        let graph = Geodesic::new(Kind::Planning, w, &targets);
+        let est = Estimates::new(w, &graph, &order, w.sensors().len());
+        let mut narrowest = None;
+        for width in [6, 40, 160, 1000] {
+            let cfg = BeamConfig { width, cell: 2e-5, max_moves: 150 };
+            let steps = search(&est, start, &cfg)
+                .unwrap_or_else(|| panic!("{d}: the beam {width} wide died"));
+            let moves = steps.len();
+            let first = *narrowest.get_or_insert(moves);
+            assert!(moves <= first + 2, "{d}: {moves} moves {width} wide, {first} 6 wide");
+        }
+    }
+}
