@@ -68,6 +68,22 @@ pub struct Sensor {
 }
 
 impl Sensor {
+    /// Test sensors at `points`, named `s.n.0`, `s.n.1`, …, half charged,
+    /// each with the same valid reading.
+    #[cfg(test)]
+    pub(crate) fn at(points: &[(f64, f64)]) -> Vec<Sensor> {
+        points
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, y))| Sensor {
+                location: format!("s.n.{i}"),
+                position: Point::new(x, y),
+                battery: 50.0,
+                reading: Reading::Value(10.0),
+            })
+            .collect()
+    }
+
     /// True when the battery is below 10 % and the reading must be discarded.
     pub fn low_battery(&self) -> bool {
         self.battery < LOW_BATTERY

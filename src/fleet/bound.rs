@@ -183,20 +183,11 @@ fn evaluate(
 mod tests {
     use super::*;
     use crate::geometry::Rect;
-    use crate::world::{Depot, Reading, Rules, Sensor, WorldParts};
+    use crate::world::{Depot, Rules, Sensor, WorldParts};
 
     fn world(sensors: &[(f64, f64)], depots: &[(f64, f64)]) -> World {
         World::build(WorldParts {
-            sensors: sensors
-                .iter()
-                .enumerate()
-                .map(|(i, &(x, y))| Sensor {
-                    location: format!("s.n.{i}"),
-                    position: Point::new(x, y),
-                    battery: 50.0,
-                    reading: Reading::Value(1.0),
-                })
-                .collect(),
+            sensors: Sensor::at(sensors),
             zones: vec![],
             area: crate::geometry::Area::rect(Rect {
                 min_x: 0.0,

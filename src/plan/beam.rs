@@ -379,17 +379,7 @@ mod tests {
             (0.0058, 0.0083),
             (0.0033, 0.0079),
         ];
-        let sensors = spots
-            .iter()
-            .enumerate()
-            .map(|(k, &(x, y))| Sensor {
-                location: format!("s.n.{k}"),
-                position: Point::new(x, y),
-                battery: 50.0,
-                reading: Reading::Value(1.0),
-            })
-            .collect();
-        let world = World::new(sensors, vec![], area).unwrap();
+        let world = World::new(Sensor::at(&spots), vec![], area).unwrap();
         let start = Point::new(0.005, 0.001);
         let mut targets: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
         targets.push(start);
@@ -447,16 +437,9 @@ mod tests {
     /// greedy flier: 111 moves instead of 110).
     #[test]
     fn a_long_leg_after_a_read_does_not_stop_the_beam_reading() {
-        let sensor = |x: f64, y: f64, k: usize| Sensor {
-            location: format!("s.n.{k}"),
-            position: Point::new(x, y),
-            battery: 50.0,
-            reading: Reading::Value(1.0),
-        };
         let area = crate::geometry::Rect { min_x: 0.0, min_y: 0.0, max_x: 0.02, max_y: 0.02 };
         let world =
-            World::new(vec![sensor(0.018, 0.002, 0), sensor(0.017, 0.017, 1)], vec![], area)
-                .unwrap();
+            World::new(Sensor::at(&[(0.018, 0.002), (0.017, 0.017)]), vec![], area).unwrap();
         let start = Point::new(0.012, 0.011);
         let targets = [world.sensors()[0].position, world.sensors()[1].position, start];
         let graph = Geodesic::new(Kind::Planning, &world, &targets);

@@ -320,19 +320,10 @@ mod tests {
     use super::*;
     use crate::geometry::Polygon;
     use crate::plan::{plan, Effort, PlanConfig};
-    use crate::world::{NoFlyZone, Reading, Sensor, CONFINEMENT};
+    use crate::world::{NoFlyZone, Sensor, CONFINEMENT};
 
     fn tiny_world(points: &[(f64, f64)], wall: bool) -> World {
-        let sensors = points
-            .iter()
-            .enumerate()
-            .map(|(i, &(x, y))| Sensor {
-                location: format!("s.n.{i}"),
-                position: Point::new(x, y),
-                battery: 50.0,
-                reading: Reading::Value(10.0),
-            })
-            .collect();
+        let sensors = Sensor::at(points);
         let zones = if wall {
             let w = Polygon::new(&[
                 Point::new(-3.1890, 55.9436),

@@ -502,19 +502,10 @@ pub fn lower_bound(
 mod tests {
     use super::*;
     use crate::flight::Heading;
-    use crate::world::{Reading, Sensor, CONFINEMENT};
+    use crate::world::{Sensor, CONFINEMENT};
 
     fn world(points: &[(f64, f64)]) -> World {
-        let sensors = points
-            .iter()
-            .enumerate()
-            .map(|(i, &(x, y))| Sensor {
-                location: format!("s.n.{i}"),
-                position: Point::new(x, y),
-                battery: 50.0,
-                reading: Reading::Value(10.0),
-            })
-            .collect();
+        let sensors = Sensor::at(points);
         World::new(sensors, vec![], CONFINEMENT).unwrap()
     }
 
