@@ -107,46 +107,46 @@ impl<'a> Estimates<'a> {
     ) -> Estimates<'a> {
         let m = order.len();
         let rules = world.rules();
-        let leg_estimate = |d| leg_estimate(rules, d);
-        let ret_estimate = |d| ret_estimate(rules, d);
-        let mut suffix = vec![0.0; m + 1];
-        let mut weight = 1.0;
-        if m > 0 {
-            // Weighted as in `h` once everything is read: otherwise, with a
-            // long way home, a drone hovering just short of the last sensor
-            // looks closer to done than one that has read it, and the beam
-            // never reads it.
-            suffix[m - 1] = RETURN_WEIGHT * ret_estimate(graph.between(order[m - 1], start_target));
-            let legs: Vec<f64> =
-                (0..m - 1).map(|k| leg_estimate(graph.between(order[k], order[k + 1]))).collect();
-            // `h` weighs the leg being flown by 1.05 (see there); where a
-            // later leg is long, reading would raise `h` by 5 % of that leg
-            // and a drone hovering beside the sensor would look closer to
-            // done than one that read it (seen with legs of 50 moves in a
-            // city). Such orders weigh the later legs alike. No campus leg
-            // is that long (the area's diagonal is under 30 moves), so
-            // single flights there are unchanged.
-            if legs.iter().any(|&l| l > LONG_LEG) {
-                weight = 1.0 + LEG_EXTRA;
+        // Unweighted leg estimates; `b == m` is the way back.
+        let leg = |a: usize, b: usize| {
+            if b < m {
+                leg_estimate(rules, graph.between(order[a], order[b]))
+            } else {
+                ret_estimate(rules, graph.between(order[a], start_target))
             }
-            for k in (0..m - 1).rev() {
-                suffix[k] = weight * legs[k] + suffix[k + 1];
-            }
-        }
+        };
+        // `h` weighs the leg being flown by 1.05 (see there); where a later
+        // leg is long, reading would raise `h` by 5 % of that leg and a
+        // drone hovering beside the sensor would look closer to done than
+        // one that read it (seen with legs of 50 moves in a city). Such
+        // orders weigh the later legs alike. No campus leg is that long
+        // (the area's diagonal is under 30 moves), so single flights there
+        // are unchanged.
+        let weight = if (1..m).any(|k| leg(k - 1, k) > LONG_LEG) { 1.0 + LEG_EXTRA } else { 1.0 };
         let mut by_x: Vec<(f64, usize)> =
             order.iter().enumerate().map(|(k, &s)| (world.sensors()[s].position.x, k)).collect();
         by_x.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let leg = |a: usize, b: usize| {
-            if b < m {
-                leg_estimate(graph.between(order[a], order[b]))
-            } else {
-                ret_estimate(graph.between(order[a], start_target))
-            }
-        };
         let gain = (0..m)
             .map(|k| if k == 0 { 0.0 } else { leg(k - 1, k) + leg(k, k + 1) - leg(k - 1, k + 1) })
             .collect();
-        Estimates { world, graph, order, suffix, start_target, by_x, gain, weight }
+        let mut est = Estimates {
+            world,
+            graph,
+            order,
+            suffix: vec![0.0; m + 1],
+            start_target,
+            by_x,
+            gain,
+            weight,
+        };
+        // The way back is weighted as in `h` once everything is read:
+        // otherwise, with a long way home, a drone hovering just short of
+        // the last sensor looks closer to done than one that has read it,
+        // and the beam never reads it.
+        for k in (0..m).rev() {
+            est.suffix[k] = est.leg_weighted(k, k + 1) + est.suffix[k + 1];
+        }
+        est
     }
 
     /// The leg from reading `order[a]` to reading `order[b]` (or, for
