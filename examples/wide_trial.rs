@@ -4,11 +4,14 @@
 //! effort, then flies each flight's read order again with beams of every
 //! width in `WIDTHS` and de-duplication cell in `CELLS` (degrees), printing
 //! moves and time per day and the means. `REV=1` flies the read order
-//! backwards. Needs ../shared/webserver.
+//! backwards. `DIRS=N` lets the moves go N evenly spaced ways instead of
+//! the 36 headings (`beam::moves_with_directions`: what the 10° headings
+//! cost; such flights are not legal, only counted). Needs ../shared/webserver.
 //!
 //!     WIDTHS=160,1000,5000,20000 CELLS=2e-5,5e-6 cargo run --release --example wide_trial
+//!     DIRS=360 WIDTHS=160,1000 cargo run --release --example wide_trial
 use aqmaps::geometry::Point;
-use aqmaps::plan::beam::{search, BeamConfig, Estimates};
+use aqmaps::plan::beam::{moves_with_directions, search, BeamConfig, Estimates};
 use aqmaps::plan::graph::{Geodesic, Kind};
 use aqmaps::plan::{plan, Effort, PlanConfig};
 use aqmaps::source::{load_day, DirSource};
@@ -28,6 +31,8 @@ fn main() {
     let widths: Vec<usize> = list("WIDTHS", "160,1000,5000");
     let cells: Vec<f64> = list("CELLS", "2e-5");
     let reverse = std::env::var_os("REV").is_some();
+    let directions: Option<u16> =
+        std::env::var("DIRS").ok().map(|v| v.parse().expect("DIRS: a number of headings"));
     let dates: Vec<NaiveDate> =
         (1..=12).map(|m| NaiveDate::from_ymd_opt(2020, m, m).unwrap()).collect();
     let mut total = vec![0usize; widths.len() * cells.len()];
@@ -52,10 +57,14 @@ fn main() {
                 let k = ci * widths.len() + wi;
                 let t = Instant::now();
                 let cfg = BeamConfig { width, cell, max_moves: 150 };
-                match search(&est, start, &cfg) {
-                    Some(steps) => {
-                        total[k] += steps.len();
-                        print!("  {width}/{cell}: {}", steps.len());
+                let moves = match directions {
+                    Some(n) => moves_with_directions(&est, start, &cfg, n),
+                    None => search(&est, start, &cfg).map(|steps| steps.len()),
+                };
+                match moves {
+                    Some(moves) => {
+                        total[k] += moves;
+                        print!("  {width}/{cell}: {moves}");
                     }
                     None => {
                         died[k] += 1;

@@ -304,6 +304,11 @@ impl Rules {
         self.move_length / MOVE_LENGTH
     }
 
+    /// The displacement `(L·cos θ, L·sin θ)` of a move with `heading`.
+    pub fn step(&self, heading: Heading) -> (f64, f64) {
+        self.steps[heading.index()]
+    }
+
     /// Where a move with `heading` from `from` ends:
     /// `(x + L·cos θ, y + L·sin θ)` with `L` the move length.
     pub fn apply(&self, heading: Heading, from: Point) -> Point {

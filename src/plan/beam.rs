@@ -36,7 +36,9 @@ struct Node {
     /// order index `next + 1 + b` (a window of 64 past `next`).
     mask: u64,
     parent: u32,
-    heading: u8,
+    /// Index into the table of move vectors (for the rules' headings,
+    /// `Heading::index`).
+    heading: u16,
     /// Sensor read after this move, plus one (0: none).
     read: u16,
 }
@@ -242,6 +244,43 @@ impl<'a> Estimates<'a> {
 /// and returning to `start`. Returns the steps, or `None` if the beam died
 /// or ran out of moves.
 pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Step>> {
+    let rules = est.world.rules();
+    let steps: Vec<(f64, f64)> = Heading::ALL.iter().map(|&h| rules.step(h)).collect();
+    let layers = layers(est, start, cfg, &steps)?;
+    Some(backtrack(&layers))
+}
+
+/// The moves the same beam needs along `est`'s order when a move may go
+/// `directions` evenly spaced ways (all of the rules' move length) instead
+/// of the rules' 36 headings: a research measure of what the 10° headings
+/// cost (`examples/wide_trial.rs`, `DIRS`). Only the count is returned:
+/// such a flight is not a legal one.
+pub fn moves_with_directions(
+    est: &Estimates,
+    start: Point,
+    cfg: &BeamConfig,
+    directions: u16,
+) -> Option<usize> {
+    let l = est.world.rules().move_length();
+    let steps: Vec<(f64, f64)> = (0..directions)
+        .map(|i| {
+            // As the rules build their table, so 36 gives the same moves.
+            let rad = (f64::from(i) * 360.0 / f64::from(directions)).to_radians();
+            (l * rad.cos(), l * rad.sin())
+        })
+        .collect();
+    layers(est, start, cfg, &steps).map(|layers| layers.len() - 1)
+}
+
+/// The beam itself, over the move vectors `steps` (at most `u16::MAX`):
+/// every layer of partial flights up to the one holding the finished
+/// flight (alone), or `None` if the beam died or ran out of moves.
+fn layers(
+    est: &Estimates,
+    start: Point,
+    cfg: &BeamConfig,
+    steps: &[(f64, f64)],
+) -> Option<Vec<Vec<Node>>> {
     let order = est.order;
     let m = order.len();
     let sensors = est.world.sensors();
@@ -249,7 +288,7 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
     let max_moves = cfg.max_moves.min(rules.max_moves());
     let root = Node { pos: start, next: 0, mask: 0, parent: u32::MAX, heading: 0, read: 0 };
     let mut layers: Vec<Vec<Node>> = vec![vec![root]];
-    let mut cands: Vec<(f64, Node)> = Vec::with_capacity(cfg.width * 36);
+    let mut cands: Vec<(f64, Node)> = Vec::with_capacity(cfg.width * steps.len());
     let mut seen: FxHashSet<(u16, u64, i64, i64)> = FxHashSet::default();
     let inv_cell = 1.0 / cfg.cell;
     let mut near: Vec<usize> = Vec::new();
@@ -261,8 +300,8 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
             if next < m {
                 est.within_a_move(node.pos, next, node.mask, &mut near);
             }
-            for h in Heading::ALL {
-                let to = rules.apply(h, node.pos);
+            for (hi, &(dx, dy)) in steps.iter().enumerate() {
+                let to = Point::new(node.pos.x + dx, node.pos.y + dy);
                 if !est.graph.move_is_legal(est.world, node.pos, to) {
                     continue;
                 }
@@ -294,12 +333,12 @@ pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Ste
                         next: next as u16,
                         mask,
                         parent: pi as u32,
-                        heading: h.index() as u8,
+                        heading: hi as u16,
                         read,
                     };
                     if next == m && rules.in_return_range(to, start) {
                         layers.push(vec![child]);
-                        return Some(backtrack(&layers));
+                        return Some(layers);
                     }
                     cands.push((est.h(to, next, mask), child));
                 }
@@ -400,6 +439,29 @@ mod tests {
                     "next {next} mask {mask:b}: {h_rest} against {legs}"
                 );
             }
+        }
+    }
+
+    /// The research variant over evenly spaced headings is the same beam:
+    /// with 36 it flies exactly the legal search's moves, and with finer
+    /// headings it finishes too (the 8-sensor order of the test above).
+    #[test]
+    fn the_beam_over_36_even_headings_is_the_legal_beam() {
+        let area = crate::geometry::Rect { min_x: 0.0, min_y: 0.0, max_x: 0.01, max_y: 0.01 };
+        let spots = [(0.002, 0.002), (0.0041, 0.0029), (0.0061, 0.0048), (0.0033, 0.0079)];
+        let world = World::new(Sensor::at(&spots), vec![], area).unwrap();
+        let start = Point::new(0.005, 0.001);
+        let mut targets: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
+        targets.push(start);
+        let graph = Geodesic::new(Kind::Planning, &world, &targets);
+        let order = [0, 1, 3, 2];
+        let est = Estimates::new(&world, &graph, &order, order.len());
+        for width in [1, 6, 40] {
+            let cfg = BeamConfig { width, cell: 2e-5, max_moves: MAX_MOVES };
+            let legal = search(&est, start, &cfg).expect("a flight").len();
+            assert_eq!(moves_with_directions(&est, start, &cfg, 36), Some(legal));
+            let fine = moves_with_directions(&est, start, &cfg, 360).expect("a flight");
+            assert!(fine <= legal + 2, "width {width}: {fine} against {legal}");
         }
     }
 
