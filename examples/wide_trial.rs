@@ -6,12 +6,16 @@
 //! moves and time per day and the means. `REV=1` flies the read order
 //! backwards. `DIRS=N` lets the moves go N evenly spaced ways instead of
 //! the 36 headings (`beam::moves_with_directions`: what the 10° headings
-//! cost; such flights are not legal, only counted). Needs ../shared/webserver.
+//! cost; such flights are not legal, only counted). `CHAIN=1` also prints
+//! the order-fixed lower bound of each flight's read order (`plan::chain`:
+//! no flight in that order, whatever its headings, has fewer moves).
+//! Needs ../shared/webserver.
 //!
 //!     WIDTHS=160,1000,5000,20000 CELLS=2e-5,5e-6 cargo run --release --example wide_trial
-//!     DIRS=360 WIDTHS=160,1000 cargo run --release --example wide_trial
+//!     DIRS=360 WIDTHS=160,1000 CHAIN=1 cargo run --release --example wide_trial
 use aqmaps::geometry::Point;
 use aqmaps::plan::beam::{moves_with_directions, search, BeamConfig, Estimates};
+use aqmaps::plan::chain::bound;
 use aqmaps::plan::graph::{Geodesic, Kind};
 use aqmaps::plan::{plan, Effort, PlanConfig};
 use aqmaps::source::{load_day, DirSource};
@@ -38,6 +42,8 @@ fn main() {
     let mut total = vec![0usize; widths.len() * cells.len()];
     let mut died = vec![0usize; widths.len() * cells.len()];
     let mut planned = 0;
+    let chain = std::env::var_os("CHAIN").is_some();
+    let mut chain_total = 0usize;
     for d in &dates {
         let day = load_day(&src, *d).expect("day loads");
         let w = &day.world;
@@ -52,6 +58,14 @@ fn main() {
         let est = Estimates::new(w, &graph, &order, w.sensors().len());
         planned += p.flight.moves().len();
         print!("{d} planned {}", p.flight.moves().len());
+        if chain {
+            let centres: Vec<Point> = order.iter().map(|&i| w.sensors()[i].position).collect();
+            let r = w.rules();
+            let t = Instant::now();
+            let b = bound(start, &centres, r.read_range(), r.return_range(), r.move_length());
+            print!(" order bound {b} ({:.3} s)", t.elapsed().as_secs_f64());
+            chain_total += b;
+        }
         for (ci, &cell) in cells.iter().enumerate() {
             for (wi, &width) in widths.iter().enumerate() {
                 let k = ci * widths.len() + wi;
@@ -78,6 +92,9 @@ fn main() {
     }
     let n = dates.len() as f64;
     println!("planned: mean {:.2}", planned as f64 / n);
+    if chain {
+        println!("order bound: mean {:.2}", chain_total as f64 / n);
+    }
     for (ci, &cell) in cells.iter().enumerate() {
         for (wi, &width) in widths.iter().enumerate() {
             let k = ci * widths.len() + wi;

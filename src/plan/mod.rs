@@ -14,12 +14,14 @@
 //!    reached are set aside with a warning and a breadth-first flier does
 //!    the rest.
 //!
-//! `bound` proves a lower bound on the moves of any legal flight. Everything
+//! `bound` proves a lower bound on the moves of any legal flight; `chain`
+//! one for flights in a given read order (a research measure). Everything
 //! here is pure computation: no I/O, no clocks, randomness only from the
 //! seed, so the same inputs give the same flight.
 
 pub mod beam;
 pub mod bound;
+pub mod chain;
 pub mod coupled;
 pub mod diskpath;
 pub mod disks;
