@@ -444,7 +444,7 @@ mod tests {
 
     /// The research variant over evenly spaced headings is the same beam:
     /// with 36 it flies exactly the legal search's moves, and with finer
-    /// headings it finishes too (the 8-sensor order of the test above).
+    /// headings it finishes too, within two moves of it.
     #[test]
     fn the_beam_over_36_even_headings_is_the_legal_beam() {
         let area = crate::geometry::Rect { min_x: 0.0, min_y: 0.0, max_x: 0.01, max_y: 0.01 };
