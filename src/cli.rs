@@ -111,7 +111,7 @@ enum EffortArg {
     Fast,
     /// About 0.2 s a day.
     Default,
-    /// A few seconds a day; never more moves than default, rarely fewer.
+    /// A few seconds a day; never more moves than default, fewer on about a third of the days.
     Max,
 }
 
