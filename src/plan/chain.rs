@@ -24,7 +24,7 @@
 //! on the 12 days DD=MM 2020 the default flights average 75.00 moves and
 //! their orders' bound 73.42, about 16 ms a day).
 
-use crate::geometry::Point;
+use crate::geometry::{point_segment_dist, Point};
 
 /// Sides of the polygons that stand in for disks.
 const SIDES: usize = 32;
@@ -121,30 +121,25 @@ fn meet(s: Point, e: Point, a: Point, b: Point) -> Point {
     Point::new(s.x + t * (e.x - s.x), s.y + t * (e.y - s.y))
 }
 
+/// Is `v` inside the convex polygon `p` (on the edges counts, give or
+/// take `slack` in the cross products)?
+fn contains(p: &Poly, v: Point, slack: f64) -> bool {
+    p.len() >= 3 && (0..p.len()).all(|i| cross(p[i], p[(i + 1) % p.len()], v) >= -slack)
+}
+
 /// The least distance from `c` to the polygon `p` (0 inside).
 fn dist_to(p: &Poly, c: Point) -> f64 {
-    if p.len() >= 3 && (0..p.len()).all(|i| cross(p[i], p[(i + 1) % p.len()], c) >= 0.0) {
+    if contains(p, c, 0.0) {
         return 0.0;
     }
-    let mut best = f64::INFINITY;
-    for i in 0..p.len() {
-        let (a, b) = (p[i], p[(i + 1) % p.len()]);
-        let (dx, dy) = (b.x - a.x, b.y - a.y);
-        let len2 = dx * dx + dy * dy;
-        let t = if len2 == 0.0 {
-            0.0
-        } else {
-            (((c.x - a.x) * dx + (c.y - a.y) * dy) / len2).clamp(0.0, 1.0)
-        };
-        best = best.min(c.dist(Point::new(a.x + t * dx, a.y + t * dy)));
-    }
-    best
+    (0..p.len())
+        .map(|i| point_segment_dist(c, p[i], p[(i + 1) % p.len()]))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Is every vertex of `q` inside the convex polygon `p`?
 fn covers(p: &Poly, q: &Poly) -> bool {
-    p.len() >= 3
-        && q.iter().all(|&v| (0..p.len()).all(|i| cross(p[i], p[(i + 1) % p.len()], v) >= -1e-20))
+    q.iter().all(|&v| contains(p, v, 1e-20))
 }
 
 /// The least number of moves of any flight from `start` that reads
