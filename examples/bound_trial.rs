@@ -6,7 +6,7 @@
 //! real day's flight reads them all). One thread, so times are per day.
 //! Needs ../shared/webserver.
 use aqmaps::geometry::Point;
-use aqmaps::plan::{bound, coupled};
+use aqmaps::plan::{bound, coupled, legs};
 use aqmaps::source::{load_day, DirSource};
 use chrono::{Datelike, NaiveDate};
 use std::time::Instant;
@@ -29,7 +29,7 @@ fn main() {
         let w = &day.world;
         let all: Vec<usize> = (0..w.sensors().len()).collect();
         let t0 = Instant::now();
-        let mins = bound::leg_mins(w, start, &all);
+        let mins = legs::leg_mins(w, start, &all);
         let pair = bound::pairwise_bound(w.rules(), &mins);
         let t1 = Instant::now();
         let shared = coupled::lower_bound(w, start, &all, &mins);

@@ -18,7 +18,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use aqmaps::check::check_files;
-use aqmaps::flight::{Flight, FlightBuilder, Heading};
+use aqmaps::flight::{Flight, FlightBuilder};
+use aqmaps::geometry::Heading;
 use aqmaps::geometry::{segments_cross_properly, Point};
 use aqmaps::report::{flightpath_name, readings_name, write_flightpath, write_readings};
 use aqmaps::source::{load_day, SampleSource};

@@ -28,7 +28,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use aqmaps::check::{check_plan, PlanFiles};
-use aqmaps::flight::{FlightBuilder, Heading};
+use aqmaps::flight::FlightBuilder;
+use aqmaps::geometry::Heading;
 use aqmaps::geometry::Point;
 use aqmaps::source::parse_world;
 use aqmaps::world::World;

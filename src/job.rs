@@ -17,7 +17,8 @@ use chrono::NaiveDate;
 
 use crate::check::{self, Report};
 use crate::error::Error;
-use crate::flight::{FlightBuilder, Heading};
+use crate::flight::FlightBuilder;
+use crate::geometry::Heading;
 use crate::geometry::Point;
 use crate::plan::bound::Strength;
 use crate::plan::{self, Effort, Plan, PlanConfig, PlanError};

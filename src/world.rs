@@ -9,7 +9,7 @@
 //! construction, so the planner and the checker can rely on them. This
 //! module does no I/O and knows nothing about JSON, HTTP or files.
 
-use crate::flight::Heading;
+use crate::geometry::Heading;
 use crate::geometry::{Area, Point, Polygon, Rect};
 
 /// Length of every move on the campus, in degrees.

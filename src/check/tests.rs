@@ -6,7 +6,8 @@ use super::exact::{decimal, Dyadic};
 use super::flightpath::{is_json_double, is_json_int, is_word};
 use super::json::{parse_strict_json, py_eq};
 use super::*;
-use crate::flight::{FlightBuilder, Heading};
+use crate::flight::FlightBuilder;
+use crate::geometry::Heading;
 use crate::geometry::Polygon;
 use crate::world::{NoFlyZone, Reading, Sensor, CONFINEMENT, READ_RANGE, RETURN_RANGE};
 

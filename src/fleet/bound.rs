@@ -232,7 +232,7 @@ mod tests {
         let n = pts.len();
         let mut best = f64::INFINITY;
         let mut order: Vec<usize> = (0..n).collect();
-        crate::plan::bound::permute(&mut order, 0, &mut |p| {
+        crate::plan::legs::permute(&mut order, 0, &mut |p| {
             for cuts in 0..(1u32 << (n - 1)) {
                 let mut total = 0.0;
                 let mut start = 0;

@@ -18,7 +18,7 @@ use std::collections::BinaryHeap;
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
-use super::costs::PointGrid;
+use super::grid::PointGrid;
 use crate::geometry::Point;
 use crate::plan::graph::{anchor_outside, planning_corners, INFLATE};
 use crate::world::World;

@@ -32,6 +32,7 @@
 pub mod bound;
 pub mod corners;
 pub mod costs;
+pub mod grid;
 pub mod routes;
 
 use std::time::Instant;

@@ -3,7 +3,7 @@
 //! no-pocket guarantee checked by a breadth-first search over real moves.
 
 use super::*;
-use crate::flight::Heading;
+use crate::geometry::Heading;
 use crate::geometry::{point_segment_dist, segments_intersect};
 use crate::source::{parse_world, world_to_geojson};
 

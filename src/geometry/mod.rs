@@ -13,9 +13,11 @@
 //! distance is plain Euclidean distance in degrees (see the spec).
 
 mod area;
+mod heading;
 mod polygon;
 
 pub use area::Area;
+pub use heading::Heading;
 pub use polygon::{ring_area2, Polygon, PolygonError};
 
 /// A position: `x` is longitude, `y` is latitude, both in degrees.

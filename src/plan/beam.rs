@@ -20,7 +20,7 @@
 use rustc_hash::FxHashSet;
 
 use super::graph::Geodesic;
-use crate::flight::Heading;
+use crate::geometry::Heading;
 use crate::geometry::Point;
 use crate::world::{Rules, World};
 
@@ -64,6 +64,18 @@ const LEG_EXTRA: f64 = 0.05;
 /// Orders with a leg of more estimated moves than this weigh every later
 /// leg by `1 + LEG_EXTRA` too (see `Estimates::new`).
 const LONG_LEG: f64 = 30.0;
+
+/// How much of the two read ranges a leg between reads saves, in read
+/// ranges, where sensors are dense (fleet sorties, `fleet::costs`, and the
+/// long orders of `plan::search_orders`). Calibrated on flown sorties: where sensors are dense a flight
+/// cannot read every sensor from the best side of its disk, so a leg of
+/// `d` takes about `(d − 0.65 r)/L` moves, not the `(d − 2r)/L` of the
+/// single-flight relaxation (city-400, 390 legs between consecutive reads
+/// of flown sorties: mean error under 0.04 moves, and within 0.15 moves of
+/// the mean for every distance from 1.5 to 5.5 moves). Routing city-400
+/// with other discounts flies longer days: 0.3 gave 868–875 moves over
+/// three seeds, 1.0 gave 887–991, 0.65 gives 860–869.
+pub const LEG_DISCOUNT: f64 = 0.65;
 
 /// Estimated moves between reading one sensor and reading the next, `d`
 /// apart.

@@ -40,83 +40,10 @@
 //! point ending one leg starts the next: `plan::coupled` proves a stronger
 //! bound from exactly that ([`strongest`] takes the larger of the two).
 
-use super::graph::{Geodesic, Kind};
-use crate::geometry::{point_segment_dist, Point};
+use super::coupled;
+use super::legs::{leg_mins, permute, LegMins};
+use crate::geometry::Point;
 use crate::world::{Rules, World};
-
-/// The fewest moves each leg of a flight can have, one leg at a time (steps
-/// 1–4 of the module docs), for the start and `sensors` (indices into
-/// `world`): `first[k]` from the start to a read of `sensors[k]`, `back[k]`
-/// from a read of it to the end (within the return range of the start) and
-/// `leg[k][l]` between reads of `sensors[k]` and `sensors[l]`.
-#[derive(Clone, Debug)]
-pub struct LegMins {
-    /// First leg: at least one move (a read needs a move).
-    pub first: Vec<u32>,
-    /// Way back: possibly zero moves.
-    pub back: Vec<u32>,
-    /// Between two reads: at least one move.
-    pub leg: Vec<Vec<u32>>,
-}
-
-/// The per-leg minima of the relaxation (see [`LegMins`]).
-#[allow(clippy::needless_range_loop)] // a matrix filled by index
-pub fn leg_mins(world: &World, start: Point, sensors: &[usize]) -> LegMins {
-    let n = sensors.len();
-    let mut targets: Vec<Point> = sensors.iter().map(|&i| world.sensors()[i].position).collect();
-    targets.push(start);
-    let geo = Geodesic::new(Kind::Bound, world, &targets);
-    let rules = world.rules();
-    let (read_range, return_range) = (rules.read_range(), rules.return_range());
-    let disk_clear = |p: Point, radius: f64| {
-        world.zones().iter().all(|z| {
-            !z.polygon.contains_closed(p)
-                // A small margin for the rounding of the float distance.
-                && z.polygon.edges().all(|(a, b)| point_segment_dist(p, a, b) > radius * (1.0 + 1e-9) + 1e-12)
-        })
-    };
-    let clear: Vec<bool> = targets
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| disk_clear(p, if i == n { return_range } else { read_range }))
-        .collect();
-    let dist = |a: usize, b: usize| {
-        let straight = targets[a].dist(targets[b]);
-        // An infinite graph distance (targets the relaxed graph cannot
-        // connect, e.g. a start sealed in a courtyard) falls back to the
-        // straight one, which is always a valid lower bound.
-        let round = geo.between(a, b);
-        if clear[a] && clear[b] && round.is_finite() {
-            round.max(straight)
-        } else {
-            straight
-        }
-    };
-    let moves = |len: f64| move_count(rules, len);
-    let mut leg = vec![vec![0u32; n]; n];
-    for i in 0..n {
-        for j in 0..n {
-            if i != j {
-                leg[i][j] = moves(dist(i, j) - 2.0 * read_range).max(1);
-            }
-        }
-    }
-    // The start is exact: a first leg of D needs ⌈(D − r)/L⌉ moves (step 3).
-    let first = (0..n).map(|i| moves(dist(n, i) - read_range).max(1)).collect();
-    let back = (0..n).map(|i| moves(dist(i, n) - read_range - return_range)).collect();
-    LegMins { first, back, leg }
-}
-
-/// The fewest whole moves of length `L` that span `len`: `⌈len / L⌉`, with
-/// the quotient rounded down a hair first so that float error can only
-/// lower it; 0 for `len ≤ 0`.
-pub fn move_count(rules: &Rules, len: f64) -> u32 {
-    if len <= 0.0 {
-        0
-    } else {
-        (len / rules.move_length() * (1.0 - 1e-12) - 1e-9).ceil().max(0.0) as u32
-    }
-}
 
 /// Integer leg costs of the relaxation: `cost[i][j]` for nodes where node 0
 /// is the start and node `k + 1` is sensor `sensors[k]`. Costs at node 0
@@ -267,7 +194,7 @@ pub enum Strength {
 
 /// The stronger of the pairwise bound ([`lower_bound`]) and the
 /// shared-read-point bound (`plan::coupled`, up to its
-/// [`coupled::MAX_SENSORS`](super::coupled::MAX_SENSORS) sensors). Both are
+/// [`coupled::MAX_SENSORS`] sensors). Both are
 /// proofs, so their maximum is one too.
 pub fn strongest(world: &World, start: Point, sensors: &[usize]) -> usize {
     if sensors.is_empty() {
@@ -275,7 +202,7 @@ pub fn strongest(world: &World, start: Point, sensors: &[usize]) -> usize {
     }
     let mins = leg_mins(world, start, sensors);
     let pairwise = pairwise_bound(world.rules(), &mins);
-    super::coupled::lower_bound(world, start, sensors, &mins).map_or(pairwise, |s| s.max(pairwise))
+    coupled::lower_bound(world, start, sensors, &mins).map_or(pairwise, |s| s.max(pairwise))
 }
 
 /// Up to this many nodes (start included) the relaxation is solved exactly.
@@ -298,21 +225,6 @@ pub fn brute_force_tour(cost: &[Vec<u32>]) -> u32 {
         best = best.min(c);
     });
     best
-}
-
-/// Calls `f` on every permutation of `v[k..]` (after `v[..k]`), in place
-/// by swaps (`v` is restored afterwards). The small exact cases of
-/// the bounds, here, in `plan::coupled` and in the fleet bound's tests.
-pub(crate) fn permute(v: &mut Vec<usize>, k: usize, f: &mut impl FnMut(&[usize])) {
-    if k == v.len() {
-        f(v);
-        return;
-    }
-    for i in k..v.len() {
-        v.swap(k, i);
-        permute(v, k + 1, f);
-        v.swap(k, i);
-    }
 }
 
 #[cfg(test)]

@@ -15,7 +15,7 @@
 //!    `j = 1`: the start is exact) and within `r + kⱼ·L` of `vⱼ₊₁` (within
 //!    `ρ + kₙ·L` of `s` for `j = n`: the flight ends within `ρ` of `s`).
 //!    Each `kⱼ` is also at least the obstacle-aware pairwise minimum of its
-//!    leg, `P(vⱼ, vⱼ₊₁)` ([`bound::leg_mins`]).
+//!    leg, `P(vⱼ, vⱼ₊₁)` ([`legs::leg_mins`]).
 //! 2. So for the triple `(a, b, c) = (vⱼ₋₁, vⱼ, vⱼ₊₁)` the pair
 //!    `(k₁, k₂) = (kⱼ₋₁, kⱼ)` is one for which `k₁ ≥ P(a, b)`, `k₂ ≥ P(b, c)`
 //!    and the closed disks `B(b, r)`, `B(a, r + k₁L)`, `B(c, r + k₂L)` (the
@@ -46,8 +46,8 @@
 //! more than [`MAX_SENSORS`] sensors are left to the pairwise bound (the
 //! triple count grows as `n³`).
 
-use super::bound::{self, LegMins};
 use super::disks::{may_meet, Disk};
+use super::legs::{self, LegMins};
 use crate::geometry::Point;
 use crate::world::World;
 use microlp::{ComparisonOp, OptimizationDirection, Problem, Variable};
@@ -173,7 +173,7 @@ pub fn model(world: &World, start: Point, sensors: &[usize], mins: &LegMins) -> 
     };
     // Beyond this many moves a disk around the neighbour covers the whole
     // read disk of `b`, so more moves cannot help.
-    let cover = |from: usize, b: usize| bound::move_count(rules, pos(from).dist(pos(b)) + r) + 1;
+    let cover = |from: usize, b: usize| legs::move_count(rules, pos(from).dist(pos(b)) + r) + 1;
     let mut delta = vec![0u32; m * m * m];
     let model = Model { n, p, delta: Vec::new() };
     for (a, b, c) in model.triples() {
@@ -200,7 +200,7 @@ pub fn model(world: &World, start: Point, sensors: &[usize], mins: &LegMins) -> 
 pub fn enumerate(model: &Model, coupling: Coupling) -> u64 {
     let mut rest: Vec<usize> = (1..=model.n).collect();
     let mut best = u64::MAX;
-    super::bound::permute(&mut rest, 0, &mut |o| {
+    legs::permute(&mut rest, 0, &mut |o| {
         let c = match coupling {
             Coupling::Halved => model.twice_cost(o),
             Coupling::Split => model.chain_cost(o),
@@ -501,7 +501,8 @@ pub fn lower_bound(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::Heading;
+    use crate::geometry::Heading;
+    use crate::plan::bound;
     use crate::world::{Sensor, CONFINEMENT};
 
     fn world(points: &[(f64, f64)]) -> World {
@@ -585,7 +586,7 @@ mod tests {
         for pts in layouts {
             let w = world(pts);
             let all: Vec<usize> = (0..pts.len()).collect();
-            let mins = bound::leg_mins(&w, start, &all);
+            let mins = legs::leg_mins(&w, start, &all);
             let pairwise = bound::pairwise_bound(w.rules(), &mins);
             let shared = lower_bound(&w, start, &all, &mins).expect("tiny worlds are enumerated");
             let opt = brute_force_optimum(&w, start, 12);
@@ -602,7 +603,7 @@ mod tests {
         // C between them.
         let s = Point::new(-3.1900, 55.9444);
         let w = world(&[(-3.1882, 55.9444), (-3.1864, 55.9444), (-3.1873, 55.9444)]);
-        let mins = bound::leg_mins(&w, s, &[0, 1, 2]);
+        let mins = legs::leg_mins(&w, s, &[0, 1, 2]);
         let m = model(&w, s, &[0, 1, 2], &mins);
         // Start → A → B: reaching A's disk from the start in 6 moves leaves
         // the read point on its west half, 6 more moves from B's disk; 7

@@ -16,7 +16,7 @@
 use std::collections::{HashSet, VecDeque};
 
 use super::beam::Step;
-use crate::flight::Heading;
+use crate::geometry::Heading;
 use crate::geometry::{point_segment_dist, Point};
 use crate::world::World;
 

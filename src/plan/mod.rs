@@ -27,6 +27,7 @@ pub mod diskpath;
 pub mod disks;
 pub mod fallback;
 pub mod graph;
+pub mod legs;
 pub mod tour;
 
 use rand::SeedableRng;
@@ -396,13 +397,12 @@ fn search_orders(
     // Long orders (fleet sorties, where sensors are dense) price a leg as
     // flown sorties do, `(d − 0.65 r)/L`, not `(d − 2r)/L`: a constant per
     // leg changes no tour, but the floor of one move does, and dense
-    // sensors sit right at it (see `fleet::costs::LEG_DISCOUNT`; city-400
+    // sensors sit right at it (see `beam::LEG_DISCOUNT`; city-400
     // and a generated 300 over three seeds: 4,400 moves against 4,428).
     let long = sensors.len() > LONG_BUDGET_ORDER;
     let leg = |d: f64| {
         if long {
-            ((d - crate::fleet::costs::LEG_DISCOUNT * rules.read_range()) / rules.move_length())
-                .max(1.0)
+            ((d - beam::LEG_DISCOUNT * rules.read_range()) / rules.move_length()).max(1.0)
         } else {
             beam::leg_estimate(rules, d)
         }

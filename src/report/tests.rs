@@ -1,7 +1,8 @@
 //! Unit tests for the report writers: formats, and parsing back what is written.
 
 use super::*;
-use crate::flight::{FlightBuilder, Heading};
+use crate::flight::FlightBuilder;
+use crate::geometry::Heading;
 use crate::geometry::Point;
 use crate::world::{Reading, Sensor, CONFINEMENT};
 

@@ -5,7 +5,8 @@
 use serde_json::{json, Value};
 
 use super::*;
-use crate::flight::{Flight, FlightBuilder, Heading};
+use crate::flight::{Flight, FlightBuilder};
+use crate::geometry::Heading;
 use crate::geometry::Point;
 use crate::source::parse_world;
 

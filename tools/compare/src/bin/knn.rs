@@ -1,4 +1,4 @@
-//! rstar against aqmaps' own uniform grid (`fleet::costs::PointGrid`) for
+//! rstar against aqmaps' own uniform grid (`fleet::grid::PointGrid`) for
 //! the candidate lists the fleet router uses: the k nearest sensors of
 //! every sensor, on generated cities.
 //!
@@ -9,7 +9,8 @@
 
 use std::time::Instant;
 
-use aqmaps::fleet::costs::{PointGrid, NEIGHBOURS};
+use aqmaps::fleet::costs::NEIGHBOURS;
+use aqmaps::fleet::grid::PointGrid;
 use aqmaps::generate::{generate_city, CityParams};
 use aqmaps::geometry::Point;
 use rstar::primitives::GeomWithData;
