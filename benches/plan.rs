@@ -7,8 +7,8 @@
 use std::path::Path;
 
 use aqmaps::geometry::Point;
-use aqmaps::job::{self, Job};
 use aqmaps::plan::{plan, Effort, PlanConfig};
+use aqmaps::run::job::{self, Job};
 use aqmaps::source::{load_day, DirSource, SampleSource};
 use chrono::NaiveDate;
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -7,9 +7,9 @@
 use std::time::{Duration, Instant};
 
 use aqmaps::geometry::Point;
-use aqmaps::job::{self, Job};
 use aqmaps::plan::Effort;
 use aqmaps::render::{self, MapData, RenderOptions};
+use aqmaps::run::job::{self, Job};
 use aqmaps::source::SampleSource;
 use chrono::NaiveDate;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -23,7 +23,7 @@ fn sample_map() -> MapData {
         bound: Default::default(),
     };
     let outcome = job::run(&SampleSource::new(), job).expect("the sample day flies");
-    MapData::from_outcome(&outcome).expect("a map")
+    outcome.map().expect("a map")
 }
 
 fn bench(c: &mut Criterion) {

@@ -35,7 +35,7 @@ fn main() {
     let world = aqmaps::source::load_world_file(&world_path).expect("the world loads");
     let world_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let day = aqmaps::day::load_plan_dir(&dir, &world).expect("the plan directory loads");
+    let day = aqmaps::run::day::load_plan_dir(&dir, &world).expect("the plan directory loads");
     let load_s = t.elapsed().as_secs_f64();
     println!(
         "world: {} sensors, {} zones, {} depots; plan: {} sorties, {} moves",

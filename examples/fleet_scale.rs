@@ -37,7 +37,7 @@ fn child(n: usize, effort_name: &str) {
     let world = generate_city(&CityParams::new(n, 1));
     let t = Instant::now();
     let cfg = FleetConfig { seed: 5678, effort: effort(effort_name) };
-    let outcome = aqmaps::day::run(&world, &cfg, &|_, _| {}).expect("a checked plan");
+    let outcome = aqmaps::run::day::run(&world, &cfg, &|_, _| {}).expect("a checked plan");
     let secs = t.elapsed().as_secs_f64();
     let plan = &outcome.plan;
     let st = &plan.stats;

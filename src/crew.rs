@@ -421,7 +421,7 @@ fn md(text: &str) -> String {
 mod tests {
     use super::*;
     use crate::dayplan::DaySortie;
-    use crate::export::{Leg, Route};
+    use crate::dayplan::{Leg, Route};
     use crate::generate::{generate_city, CityParams};
     use crate::geometry::Point;
 

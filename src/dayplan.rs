@@ -1,8 +1,9 @@
 //! A planned fleet day as the people who fly it see it: numbered sorties,
-//! each a depot and an [`export::Route`] (the depot, then every move's end
-//! point with the sensor read there), the unreachable sensors and the
-//! lower bound. The day's map, viewer, mission files and crew sheet are
-//! all drawn from a [`DayPlan`].
+//! each a depot and a [`Route`] (the depot, then every move's end point
+//! with the sensor read there), the unreachable sensors and the lower
+//! bound. The day's map, viewer, mission files and crew sheet are all
+//! drawn from a [`DayPlan`]; a single flight's mission files are drawn
+//! from its [`Route`].
 //!
 //! A `DayPlan` comes from a [`FleetPlan`] in memory ([`DayPlan::from_fleet`])
 //! or from a plan directory's files ([`DayPlan::from_files`]), which are
@@ -17,9 +18,93 @@
 use serde_json::Value;
 
 use crate::check::{self, PlanFiles};
-use crate::export::Route;
 use crate::fleet::FleetPlan;
+use crate::flight::Flight;
+use crate::geometry::Point;
 use crate::world::World;
+
+/// One move's end point and what was read there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Leg {
+    /// Position after the move (x = longitude, y = latitude).
+    pub to: Point,
+    /// The sensor (index into the world's sensors) read after the move.
+    pub read: Option<usize>,
+}
+
+/// A flight as the exporters see it: the start and every move's end point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Route {
+    /// Where the drone starts (home).
+    pub start: Point,
+    /// One entry per move, in order.
+    pub legs: Vec<Leg>,
+}
+
+impl Route {
+    /// The route of a planned flight.
+    pub fn from_flight(flight: &Flight) -> Route {
+        Route {
+            start: flight.start(),
+            legs: flight.moves().iter().map(|m| Leg { to: m.to, read: m.read }).collect(),
+        }
+    }
+
+    /// Parses the text of a `flightpath-DD-MM-YYYY.txt` file (one line per
+    /// move, `n,lng_before,lat_before,heading,lng_after,lat_after,location`)
+    /// into a route starting at `start`, keeping each written end point's
+    /// doubles exactly. Only the grammar is checked here (seven fields,
+    /// numbers, a known sensor or `null`); run [`crate::check::check_files`]
+    /// first to know the flight is legal.
+    pub fn parse_flightpath(text: &str, world: &World, start: Point) -> Result<Route, String> {
+        let mut legs = Vec::new();
+        for (i, line) in text.lines().enumerate() {
+            let n = i + 1;
+            let line = line.strip_suffix('\r').unwrap_or(line);
+            if line.trim().is_empty() {
+                continue;
+            }
+            let fields: Vec<&str> = line.split(',').collect();
+            if fields.len() != 7 {
+                return Err(format!("line {n}: {} fields, expected 7", fields.len()));
+            }
+            let num = |k: usize, what: &str| -> Result<f64, String> {
+                fields[k]
+                    .trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| format!("line {n}: {what} {:?} is not a number", fields[k]))
+            };
+            let to = Point::new(num(4, "longitude")?, num(5, "latitude")?);
+            let location = fields[6].trim();
+            let read = if location == "null" {
+                None
+            } else {
+                Some(
+                    world
+                        .sensor_index(location)
+                        .ok_or_else(|| format!("line {n}: no sensor {location:?} on this day"))?,
+                )
+            };
+            legs.push(Leg { to, read });
+        }
+        if legs.is_empty() {
+            return Err("the flightpath has no moves".into());
+        }
+        Ok(Route { start, legs })
+    }
+
+    /// The start followed by every move's end point.
+    pub fn positions(&self) -> Vec<Point> {
+        std::iter::once(self.start).chain(self.legs.iter().map(|l| l.to)).collect()
+    }
+
+    /// Was sensor `i` read on this route?
+    pub fn was_read(&self, i: usize) -> bool {
+        self.legs.iter().any(|l| l.read == Some(i))
+    }
+}
 
 /// One sortie of a day.
 #[derive(Clone, Debug, PartialEq)]

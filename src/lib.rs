@@ -13,25 +13,22 @@
 //! the shards back. See ARCHITECTURE.md for the map of the code.
 #![warn(missing_docs)]
 
-pub mod batch;
 pub mod check;
 pub mod cli;
 pub mod crew;
-pub mod day;
 pub mod dayplan;
 pub mod error;
 pub mod export;
 pub mod fleet;
-pub mod fleet_batch;
 pub mod flight;
 pub mod generate;
 pub mod geometry;
-pub mod job;
+pub mod json;
 pub mod plan;
 pub mod render;
 pub mod report;
+pub mod run;
 pub mod serve;
-pub mod shard;
 pub mod source;
 pub mod stats;
 pub mod view;

@@ -31,7 +31,6 @@
 
 use crate::flight::Flight;
 use crate::geometry::{Point, Rect};
-use crate::job::Outcome;
 use crate::world::World;
 
 /// The cruise speed assumed when none is given, in metres per second.
@@ -146,16 +145,6 @@ impl FlightStats {
             sensors: world.sensors().len(),
             battery_replacements,
         }
-    }
-
-    /// Stats of a job's outcome, using [`Outcome::battery_list`].
-    pub fn of_outcome(outcome: &Outcome, speed_m_s: f64) -> FlightStats {
-        FlightStats::compute(
-            &outcome.plan.flight,
-            &outcome.world,
-            outcome.battery_list(),
-            speed_m_s,
-        )
     }
 
     /// One line for a person, e.g. `flight: 2315 m, about 7 min 43 s at

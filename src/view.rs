@@ -14,6 +14,8 @@
 //! `textContent`.
 
 mod day;
+mod page;
+mod player;
 
 use std::path::{Path, PathBuf};
 
@@ -24,6 +26,8 @@ use crate::error::Error;
 use crate::render::{self, MapData, RenderOptions};
 use crate::source::{load_day, load_zones, DataSource};
 use crate::world::READ_RANGE;
+use page::{page_end, page_start, script_safe};
+use player::*;
 
 pub use day::day_html;
 
@@ -129,23 +133,6 @@ fn lower_bound(
     })
 }
 
-fn base64(bytes: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
-    for c in bytes.chunks(3) {
-        let b = [c[0], c.get(1).copied().unwrap_or(0), c.get(2).copied().unwrap_or(0)];
-        let v = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for i in 0..4 {
-            if i <= c.len() {
-                out.push(A[((v >> (18 - 6 * i)) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
-}
-
 /// The page's data as JSON, safe to put inside a `<script>` element.
 fn data_json(map: &MapData, notes: &[String]) -> String {
     let opts = RenderOptions::default();
@@ -204,36 +191,6 @@ fn data_json(map: &MapData, notes: &[String]) -> String {
     script_safe(data.to_string())
 }
 
-/// The start of a viewer page up to and including `<body>`: the security
-/// policy (nothing from the network), the title, the embedded font and
-/// the styles (`CSS`, then `extra_css`).
-fn page_start(title: &str, capacity: usize, extra_css: &str) -> String {
-    let mut page = String::with_capacity(capacity);
-    page.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
-    page.push_str("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
-    page.push_str(
-        "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; \
-         style-src 'unsafe-inline'; script-src 'unsafe-inline'; font-src data:; img-src data:\">\n",
-    );
-    page.push_str(&format!("<title>{}</title>\n<style>\n", render::escape(title)));
-    page.push_str(&format!(
-        "@font-face {{ font-family: \"{f}\"; font-weight: normal; src: url(data:font/ttf;base64,{}) format(\"truetype\"); }}\n\
-         @font-face {{ font-family: \"{f}\"; font-weight: bold; src: url(data:font/ttf;base64,{}) format(\"truetype\"); }}\n",
-        base64(render::bundled_font()),
-        base64(render::bundled_bold_font()),
-        f = render::FAMILY,
-    ));
-    page.push_str(CSS);
-    page.push_str(extra_css);
-    page.push_str("</style>\n</head>\n<body>\n");
-    page
-}
-
-/// Makes JSON safe to put inside a `<script>` element.
-fn script_safe(json: String) -> String {
-    json.replace('<', "\\u003c").replace('>', "\\u003e").replace('&', "\\u0026")
-}
-
 /// The viewer page for `map`, with `notes` shown to the reader.
 pub fn html(map: &MapData, notes: &[String]) -> String {
     let svg = render::svg(map, &RenderOptions::default());
@@ -261,69 +218,26 @@ pub fn html(map: &MapData, notes: &[String]) -> String {
         "</aside></div>\n<div id=\"tooltip\" hidden></div>\n",
         "<script id=\"flight-data\" type=\"application/json\">",
     ));
-    page.push_str(&data_json(map, notes));
-    page.push_str("</script>\n<script>\n");
-    page.push_str(JS);
-    page.push_str("</script>\n</body>\n</html>\n");
-    page
+    page_end(page, &data_json(map, notes), JS)
 }
 
-const CSS: &str = r##"
-* { box-sizing: border-box; }
-body { margin: 0; font-family: "Aqmaps Sans", "DejaVu Sans", Verdana, Arial, sans-serif; color: #1b2330; background: #eef0f3; }
-#controls { position: sticky; top: 0; z-index: 2; display: flex; gap: 6px; align-items: center; padding: 8px 12px; background: #1b2330; color: #fff; flex-wrap: wrap; }
-#controls button { font: inherit; min-width: 40px; padding: 4px 10px; border: 1px solid #5a6374; border-radius: 4px; background: #2c3646; color: #fff; cursor: pointer; }
-#controls button:hover { background: #3b4960; }
-#move { flex: 1 1 240px; }
-#move-info { flex: 1 1 100%; font-size: 14px; min-height: 1.3em; }
-#layout { display: flex; gap: 12px; padding: 12px; align-items: flex-start; }
-#map { flex: 1 1 auto; min-width: 0; background: #fff; border-radius: 6px; box-shadow: 0 1px 3px rgba(0,0,0,.15); }
-#map svg { display: block; width: 100%; height: auto; }
-#panel { flex: 0 0 300px; background: #fff; border-radius: 6px; padding: 4px 14px 10px; box-shadow: 0 1px 3px rgba(0,0,0,.15); font-size: 14px; }
-#panel h2 { font-size: 15px; margin: 12px 0 6px; }
-#panel dl { display: grid; grid-template-columns: auto 1fr; gap: 3px 10px; margin: 0; }
-#panel dt { color: #5b6574; }
-#panel dd { margin: 0; overflow-wrap: anywhere; }
-#panel ul { margin: 0; padding-left: 18px; }
-#panel li { cursor: pointer; }
-#panel li:hover { text-decoration: underline; }
-.hint { color: #5b6574; margin: 0; }
-.swatch { display: inline-block; width: 12px; height: 12px; border-radius: 50%; border: 1px solid #333; vertical-align: -1px; margin-right: 4px; }
-.sensor { cursor: pointer; }
-.sensor:hover > g > circle:first-child, .sensor.selected > g > circle:first-child { stroke: #e11d48; stroke-width: 3.5; }
-.sensor.pending { opacity: .45; }
-.sensor.pending.selected, .sensor.pending:hover { opacity: 1; }
-.sensor.just-read > g > circle:first-child { stroke: #e11d48; stroke-width: 4; }
-#overlay { pointer-events: none; }
-#tooltip { position: fixed; z-index: 3; max-width: 320px; padding: 6px 9px; background: rgba(27,35,48,.95); color: #fff; border-radius: 4px; font-size: 13px; pointer-events: none; white-space: pre-line; }
-@media (max-width: 900px) { #layout { flex-direction: column; } #panel { flex-basis: auto; width: 100%; } }
-"##;
-
-const JS: &str = r##""use strict";
+const JS: &str = concat!(
+    r##""use strict";
 (function () {
-  var data = JSON.parse(document.getElementById("flight-data").textContent);
-  var NS = "http://www.w3.org/2000/svg";
-  var svg = document.querySelector("#map svg");
-  var overlay = svg.querySelector("#overlay");
-  var sensorsGroup = svg.querySelector("#sensors");
-  var markers = Array.prototype.slice.call(svg.querySelectorAll(".sensor"));
+"##,
+    player_start!(),
+    r##"  var markers = Array.prototype.slice.call(svg.querySelectorAll(".sensor"));
   var path = data.path, moves = data.moves, k = 0, timer = null, selected = -1;
 
-  function el(name, attrs) {
-    var e = document.createElementNS(NS, name);
-    for (var a in attrs) e.setAttribute(a, attrs[a]);
-    return e;
-  }
-  function byId(id) { return document.getElementById(id); }
-  function fmt(v, d) { return Number(v).toFixed(d); }
-  function pos(lat, lng) { return fmt(lat, 6) + ", " + fmt(lng, 6); }
-
+"##,
+    player_helpers!(),
+    r##"
   var flown = el("polyline", { id: "flown", fill: "none", stroke: "#f59e0b", "stroke-width": "7",
     "stroke-opacity": "0.5", "stroke-linecap": "round", "stroke-linejoin": "round" });
   sensorsGroup.parentNode.insertBefore(flown, sensorsGroup);
-  var range = el("circle", { id: "read-range", r: data.read_range_px, fill: "#e11d48", "fill-opacity": "0.07",
-    stroke: "#e11d48", "stroke-width": "1.2", "stroke-dasharray": "4 3" });
-  var current = el("line", { id: "current-move", stroke: "#e11d48", "stroke-width": "4.5", "stroke-linecap": "round" });
+"##,
+    player_read_range!(),
+    r##"  var current = el("line", { id: "current-move", stroke: "#e11d48", "stroke-width": "4.5", "stroke-linecap": "round" });
   var drone = el("circle", { id: "drone", r: "7", fill: "#e11d48", stroke: "#fff", "stroke-width": "2.5" });
   overlay.appendChild(range);
   overlay.appendChild(current);
@@ -332,11 +246,9 @@ const JS: &str = r##""use strict";
   var slider = byId("move");
   slider.max = String(moves);
 
-  function heading(a, b) {
-    var deg = Math.atan2(b[3] - a[3], b[2] - a[2]) * 180 / Math.PI;
-    return ((Math.round(deg / 10) * 10) % 360 + 360) % 360;
-  }
-  function inRange(p) {
+"##,
+    player_heading!(),
+    r##"  function inRange(p) {
     var out = [];
     data.sensors.forEach(function (s, i) {
       if (Math.hypot(s.lng - p[2], s.lat - p[3]) < data.read_range) out.push(i);
@@ -395,22 +307,9 @@ const JS: &str = r##""use strict";
     ];
     return rows;
   }
-  function showDetails(i) {
-    var box = byId("sensor-info");
-    box.textContent = "";
-    var dl = document.createElement("dl");
-    details(i).forEach(function (r) {
-      var dt = document.createElement("dt"); dt.textContent = r[0];
-      var dd = document.createElement("dd"); dd.textContent = r[1];
-      if (r[0] === "Marker") {
-        var sw = document.createElement("span"); sw.className = "swatch";
-        sw.style.background = data.sensors[i].colour; dd.insertBefore(sw, dd.firstChild);
-      }
-      dl.appendChild(dt); dl.appendChild(dd);
-    });
-    box.appendChild(dl);
-    var s = data.sensors[i];
-    if (s.read_at !== null) {
+"##,
+    player_details_box!(),
+    r##"    if (s.read_at !== null) {
       var b = document.createElement("button");
       b.textContent = "Go to move " + s.read_at;
       b.addEventListener("click", function () { stop(); setMove(s.read_at); });
@@ -440,71 +339,34 @@ const JS: &str = r##""use strict";
     m.addEventListener("click", function () { select(selected === i ? -1 : i); if (selected < 0) markers.forEach(function (q) { q.classList.remove("selected"); }); });
   });
 
-  var list = byId("battery-list");
-  if (!data.batteries.length) {
-    var li = document.createElement("li"); li.textContent = "none"; li.style.cursor = "default"; list.appendChild(li);
-  }
-  data.batteries.forEach(function (i) {
-    var s = data.sensors[i];
-    var li = document.createElement("li");
-    li.textContent = s.location + (s.battery !== null ? " (" + fmt(s.battery, 1) + " %)" : "");
+"##,
+    player_battery_list!(),
+    r##"    li.textContent = s.location + (s.battery !== null ? " (" + fmt(s.battery, 1) + " %)" : "");
     li.addEventListener("click", function () { select(i); });
     list.appendChild(li);
   });
-  if (data.notes.length) {
-    data.notes.forEach(function (n) { var li = document.createElement("li"); li.textContent = n; li.style.cursor = "default"; byId("notes").appendChild(li); });
-  } else {
-    byId("notes-box").hidden = true;
-  }
-
-  function stop() { if (timer) { clearInterval(timer); timer = null; byId("play").textContent = "Play"; } }
-  function play() {
-    if (timer) { stop(); return; }
+"##,
+    player_notes_and_stop!(),
+    r##"    if (timer) { stop(); return; }
     if (k >= moves) setMove(0);
     byId("play").textContent = "Pause";
     timer = setInterval(function () { if (k >= moves) stop(); else setMove(k + 1); }, 220);
   }
-  byId("first").addEventListener("click", function () { stop(); setMove(0); });
-  byId("prev").addEventListener("click", function () { stop(); setMove(k - 1); });
-  byId("next").addEventListener("click", function () { stop(); setMove(k + 1); });
-  byId("last").addEventListener("click", function () { stop(); setMove(moves); });
-  byId("play").addEventListener("click", play);
-  slider.addEventListener("input", function () { stop(); setMove(Number(slider.value)); });
-  document.addEventListener("keydown", function (e) {
-    if (e.target && e.target.tagName === "INPUT") return;
-    if (e.key === "ArrowRight") { stop(); setMove(k + 1); e.preventDefault(); }
-    else if (e.key === "ArrowLeft") { stop(); setMove(k - 1); e.preventDefault(); }
-    else if (e.key === "Home") { stop(); setMove(0); e.preventDefault(); }
-    else if (e.key === "End") { stop(); setMove(moves); e.preventDefault(); }
-    else if (e.key === " ") { play(); e.preventDefault(); }
-  });
+"##,
+    player_controls!(),
+    r##"  });
 
-  var hash = {};
-  location.hash.replace(/^#/, "").split("&").forEach(function (kv) {
-    var p = kv.split("="); if (p.length === 2) hash[p[0]] = p[1];
-  });
-  setMove(hash.move !== undefined ? parseInt(hash.move, 10) || 0 : moves);
-  if (hash.sensor !== undefined) {
-    var si = parseInt(hash.sensor, 10);
-    if (si >= 0 && si < data.sensors.length) select(si);
-  }
-  document.body.setAttribute("data-ready", "yes");
-})();
-"##;
+"##,
+    player_hash!(),
+    r##"  setMove(hash.move !== undefined ? parseInt(hash.move, 10) || 0 : moves);
+"##,
+    player_hash_sensor!(),
+    player_ready!()
+);
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn base64_matches_the_standard_alphabet() {
-        assert_eq!(base64(b""), "");
-        assert_eq!(base64(b"f"), "Zg==");
-        assert_eq!(base64(b"fo"), "Zm8=");
-        assert_eq!(base64(b"foo"), "Zm9v");
-        assert_eq!(base64(b"foobar"), "Zm9vYmFy");
-        assert_eq!(base64(&[0xff, 0xfe, 0x00]), "//4A");
-    }
 
     #[test]
     fn the_flightpath_is_found_beside_the_readings() {

@@ -62,9 +62,15 @@ mkdir export-day
 "$bin" export --world "$shared/worlds/city-400.geojson" --dir city-400 --format kml -o export-day
 "$bin" check --world "$shared/worlds/city-400.geojson" --dir city-400 --json > check-city.json
 # A sharded world batch, merged.
-printf '%s\n' "$shared/worlds/city-400.geojson" "$out/gen-300.geojson" > worlds.txt
+printf '%s\n' "$shared/worlds/city-400.geojson" gen-300.geojson > worlds.txt
 "$bin" batch --worlds worlds.txt --out worlds --shard 1/2 --json | strip_times > shard-1.json
 "$bin" batch --worlds worlds.txt --out worlds --shard 2/2 --json | strip_times > shard-2.json
 "$bin" merge worlds --json | strip_times > merged.json
 rm -f worlds/summary-*.json worlds/batch-inputs.json
+# The world rows name their files by absolute path: name the output
+# directory OUT, so that two snapshots in different places compare.
+here_abs=$(pwd)
+for f in shard-1.json shard-2.json merged.json; do
+    sed -i "s#$here_abs#OUT#g" "$f"
+done
 echo "wrote $(find . -type f | wc -l) files into $out"

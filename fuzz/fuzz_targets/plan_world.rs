@@ -89,7 +89,7 @@ pub fn check(data: &[u8]) {
         Err(PlanError::Stuck) => return,
         Err(e) => panic!("{e}"),
     };
-    let report = aqmaps::check::check_flight(&plan.flight, &world);
+    let report = aqmaps::run::job::check_flight(&plan.flight, &world);
     assert!(
         report.legal(),
         "illegal flight: {:?}",

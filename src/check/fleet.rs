@@ -19,17 +19,14 @@ use num_bigint::BigInt;
 use num_rational::BigRational;
 use serde_json::{Map, Value};
 
+use super::context::{
+    Context, FileKind, Issue, ENDPOINT_TOL, PLAN_FILE, POSITION_TOL, READINGS_FILE,
+};
 use super::exact::{self, Dyadic};
 use super::flightpath::{check_lines, Outcome, Regime};
 use super::json::{is_str, parse_strict_json};
 use super::readings::{check_collection, MapIssues, Track, Tracks};
-use super::{Context, FileKind, Issue, ENDPOINT_TOL, POSITION_TOL};
 use crate::world::{Sensor, World, MOVE_LENGTH};
-
-/// The map of a plan directory.
-pub(super) const READINGS_FILE: &str = "readings.geojson";
-/// The summary of a plan directory.
-pub(super) const PLAN_FILE: &str = "plan.json";
 
 /// The most sorties a plan may have (a 10,000-sensor city needs a few
 /// hundred). `validate_fleet.py` has no limit; here a `sortie-K.txt` with a

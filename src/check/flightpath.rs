@@ -7,7 +7,8 @@
 
 use num_bigint::BigInt;
 
-use super::{Context, Dyadic, FileKind, Issue, BORDERLINE, POSITION_TOL};
+use super::context::{Context, FileKind, Issue, BORDERLINE, POSITION_TOL};
+use super::exact::Dyadic;
 use crate::geometry::{segments_intersect, Area, Point};
 
 /// Which referee's rules a move log is read by.

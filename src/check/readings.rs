@@ -7,9 +7,9 @@ use std::collections::HashMap;
 
 use serde_json::{Map, Value};
 
+use super::context::{Context, FileKind, Issue, Report, POSITION_TOL};
 use super::flightpath::{fmt_point, max_abs_diff, Outcome};
 use super::json::{is_str, parse_strict_json, position, py_eq};
-use super::{Context, FileKind, Issue, Report, POSITION_TOL};
 use crate::geometry::Point;
 use crate::world::{Marker, Sensor};
 

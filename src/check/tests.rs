@@ -6,7 +6,7 @@ use super::exact::{decimal, Dyadic};
 use super::flightpath::{is_json_double, is_json_int, is_word};
 use super::json::{parse_strict_json, py_eq};
 use super::*;
-use crate::flight::FlightBuilder;
+use crate::flight::{Flight, FlightBuilder};
 use crate::geometry::Heading;
 use crate::geometry::Polygon;
 use crate::world::{NoFlyZone, Reading, Sensor, CONFINEMENT, READ_RANGE, RETURN_RANGE};
@@ -129,7 +129,7 @@ fn the_writers_output_is_legal_and_complete() {
     assert!(report.warnings.is_empty(), "{:?}", report.warnings);
     assert!(report.final_distance.unwrap() < 1e-15);
     let w = world();
-    assert_eq!(check_flight(&flight(&w), &w), report);
+    assert_eq!(crate::run::job::check_flight(&flight(&w), &w), report);
 }
 
 #[test]

@@ -25,8 +25,9 @@ use kml::types::{
 use kml::{Kml, KmlDocument, KmlWriter};
 use quick_xml::events::{BytesDecl, Event};
 
-use super::{ExportOptions, Route, Scope};
+use super::mission::{ExportOptions, Scope};
 use crate::dayplan::DayPlan;
+use crate::dayplan::Route;
 use crate::geometry::Point;
 use crate::world::{Reading, World};
 

@@ -18,10 +18,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{
-    acceptance_radius, clockwise, ExportOptions, Route, Scope, MAV_CMD_NAV_RETURN_TO_LAUNCH,
+use super::mission::{
+    acceptance_radius, clockwise, ExportOptions, Scope, MAV_CMD_NAV_RETURN_TO_LAUNCH,
     MAV_CMD_NAV_TAKEOFF, MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL_RELATIVE_ALT,
 };
+use crate::dayplan::Route;
 use crate::geometry::Point;
 use crate::world::World;
 
@@ -180,7 +181,7 @@ impl PlanFile {
             [Some(0.0), Some(0.0), Some(0.0), None, Some(home.y), Some(home.x), Some(alt)],
             alt,
         )];
-        for leg in route.waypoints(options.waypoints) {
+        for leg in options.waypoints.legs(route) {
             items.push(item(
                 MAV_CMD_NAV_WAYPOINT,
                 [

@@ -14,10 +14,11 @@
 
 use std::fmt::Write;
 
-use super::{
-    acceptance_radius, ExportOptions, Route, MAV_CMD_NAV_RETURN_TO_LAUNCH, MAV_CMD_NAV_TAKEOFF,
+use super::mission::{
+    acceptance_radius, ExportOptions, MAV_CMD_NAV_RETURN_TO_LAUNCH, MAV_CMD_NAV_TAKEOFF,
     MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_RELATIVE_ALT,
 };
+use crate::dayplan::Route;
 
 /// The file's first line.
 pub const HEADER: &str = "QGC WPL 110";
@@ -52,7 +53,7 @@ pub fn render(route: &Route, options: &ExportOptions) -> String {
         },
         Row::relative(MAV_CMD_NAV_TAKEOFF, [0.0; 4], [home.y, home.x, alt]),
     ];
-    for leg in route.waypoints(options.waypoints) {
+    for leg in options.waypoints.legs(route) {
         rows.push(Row::relative(
             MAV_CMD_NAV_WAYPOINT,
             [0.0, acceptance_radius(&leg), 0.0, 0.0],

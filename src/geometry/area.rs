@@ -4,7 +4,8 @@
 
 use std::sync::Arc;
 
-use super::{Point, Polygon, Rect};
+use super::plane::{point_segment_dist, Point, Rect};
+use super::polygon::Polygon;
 
 /// An open region: the points strictly inside every shape it is made of.
 ///
@@ -143,7 +144,7 @@ impl Area {
         rect_ok
             && self.polygon.as_ref().is_none_or(|poly| {
                 poly.contains_strictly(c)
-                    && poly.edges().all(|(a, b)| super::point_segment_dist(c, a, b) > margin)
+                    && poly.edges().all(|(a, b)| point_segment_dist(c, a, b) > margin)
             })
     }
 
@@ -159,9 +160,7 @@ impl Area {
             if poly.contains_interior(p) {
                 0.0
             } else {
-                poly.edges()
-                    .map(|(a, b)| super::point_segment_dist(p, a, b))
-                    .fold(f64::INFINITY, f64::min)
+                poly.edges().map(|(a, b)| point_segment_dist(p, a, b)).fold(f64::INFINITY, f64::min)
             }
         });
         from_rect.max(from_poly)
@@ -179,7 +178,7 @@ impl Area {
         }
         if let Some(poly) = &self.polygon {
             for (a, b) in poly.edges() {
-                d = d.min(super::point_segment_dist(p, a, b));
+                d = d.min(point_segment_dist(p, a, b));
             }
         }
         d

@@ -7,7 +7,7 @@
 //! test only looks at the edges near it; the decisions are the same as a
 //! scan of every edge, only faster.
 
-use super::{orient, segments_intersect, Orientation, Point, Rect};
+use super::plane::{orient, segments_intersect, Orientation, Point, Rect};
 
 /// A polygon: one outer ring and any number of holes, each stored without
 /// the repeated closing vertex.

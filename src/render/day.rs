@@ -24,9 +24,11 @@
 
 use std::fmt::Write as _;
 
-use super::{escape, glyph, halo_text, long_date, marker, n, Layout, SensorMark, Symbol};
-use super::{BAND_COLOURS, MARKER_R};
-use super::{BUILDING_FILL, FONT, LOW_BATTERY_COLOUR, NOT_VISITED_COLOUR, PAD, TITLE_H};
+use super::marks::{
+    area_key, background, batteries_phrase, canvas_points, escape, glyph, halo_text, legend_box,
+    legend_heading, long_date, map_frame, marker, n, svg_open, Layout, SensorMark, Symbol,
+    BAND_COLOURS, BUILDING_FILL, LOW_BATTERY_COLOUR, MARKER_R, NOT_VISITED_COLOUR, PAD, TITLE_H,
+};
 use crate::dayplan::DayPlan;
 use crate::geometry::{Point, Rect};
 use crate::stats::{self, Projection};
@@ -182,11 +184,7 @@ impl DayMap {
         if !day.unreachable.is_empty() {
             parts.push(format!("{} unreachable", day.unreachable.len()));
         }
-        parts.push(match low {
-            0 => "no battery to replace".to_string(),
-            1 => "1 battery to replace".to_string(),
-            k => format!("{k} batteries to replace"),
-        });
+        parts.push(batteries_phrase(low));
         DayMap {
             title,
             subtitle: parts.join("  ·  "),
@@ -430,16 +428,9 @@ pub fn day_svg(map: &DayMap) -> String {
     let r = dl.marker_r;
     let lw = dl.line_w;
     let mut s = String::with_capacity(512 * map.sensors.len() + 64 * 1024);
-    let _ = write!(
-        s,
-        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="{FONT}">"##,
-        w = n(l.width),
-        h = n(l.height),
-    );
-    let _ = write!(s, "<title>{}</title>", escape(&map.title));
+    svg_open(&mut s, &l, &map.title);
     glyph_defs(&mut s);
-    let _ =
-        write!(s, r##"<rect width="{}" height="{}" fill="#ffffff"/>"##, n(l.width), n(l.height));
+    background(&mut s, &l);
     let _ = write!(
         s,
         r##"<text id="title" x="{}" y="34" font-size="25" font-weight="bold" fill="#1b2330">{}</text>"##,
@@ -453,14 +444,7 @@ pub fn day_svg(map: &DayMap) -> String {
         escape(&map.subtitle)
     );
 
-    let _ = write!(
-        s,
-        r##"<clipPath id="map-clip"><rect x="{x}" y="{y}" width="{w}" height="{h}"/></clipPath><g id="map-layers" clip-path="url(#map-clip)"><rect x="{x}" y="{y}" width="{w}" height="{h}" fill="#e9ebe4"/>"##,
-        x = n(l.map_x),
-        y = n(l.map_y),
-        w = n(l.map_w),
-        h = n(l.map_h)
-    );
+    map_frame(&mut s, &l);
     let mut d = String::new();
     ring_path(&mut d, &map.outline, &l);
     let _ = write!(
@@ -490,18 +474,11 @@ pub fn day_svg(map: &DayMap) -> String {
         n(lw)
     );
     for t in &map.sorties {
-        let pts: Vec<String> = t
-            .path
-            .iter()
-            .map(|p| {
-                let (x, y) = l.to_canvas(*p);
-                format!("{},{}", n(x), n(y))
-            })
-            .collect();
+        let pts = canvas_points(&t.path, &l);
         let _ = write!(
             s,
             r#"<polyline id="sortie-{k}" class="sortie" data-sortie="{k}" points="{}" stroke="{}"{}><title>Sortie {k} from {}: {} moves, {} sensors</title></polyline>"#,
-            pts.join(" "),
+            pts,
             sortie_colour(t.number),
             dash_attr(t.number, lw),
             escape(&map.depots[t.depot].0),
@@ -629,15 +606,7 @@ fn legend(out: &mut String, map: &DayMap, dl: &DayLayout) {
     let mut y = l.map_y;
     let mut body = String::new();
     let s = &mut body;
-    let heading = |s: &mut String, y: f64, text: &str| {
-        let _ = write!(
-            s,
-            r##"<text x="{}" y="{}" font-size="15" font-weight="bold" fill="#1b2330">{}</text>"##,
-            n(x0 + 14.0),
-            n(y),
-            text
-        );
-    };
+    let heading = |s: &mut String, y: f64, text: &str| legend_heading(s, x0, y, text);
     let label = |s: &mut String, y: f64, text: &str| {
         let _ = write!(
             s,
@@ -737,22 +706,10 @@ fn legend(out: &mut String, map: &DayMap, dl: &DayLayout) {
     );
     label(s, y, "No-fly zone");
     y += 28.0;
-    let _ = write!(
-        s,
-        r##"<path d="M{} {}h24" stroke="#7a8291" stroke-width="1.5" stroke-dasharray="7 5"/>"##,
-        n(mx - 12.0),
-        n(y)
-    );
+    area_key(s, mx, y);
     label(s, y, "Area (stay strictly inside)");
     y += 22.0;
-    let _ = write!(
-        out,
-        r##"<g id="legend"><rect x="{}" y="{}" width="{}" height="{}" rx="6" fill="#f6f7f9" stroke="#c9ced6"/>{body}</g>"##,
-        n(x0),
-        n(l.map_y),
-        n(LEGEND_W),
-        n(y + 8.0 - l.map_y)
-    );
+    legend_box(out, x0, l.map_y, LEGEND_W, y + 8.0 - l.map_y, &body);
     debug_assert!(y + 8.0 - l.map_y <= legend_height(map) + 1e-6, "legend {}", y - l.map_y);
 }
 
@@ -775,7 +732,7 @@ mod tests {
     #[test]
     fn badges_overlap_nothing() {
         use crate::dayplan::{DayPlan, DaySortie};
-        use crate::export::{Leg, Route};
+        use crate::dayplan::{Leg, Route};
         use crate::generate::{generate_city, CityParams};
         let world = generate_city(&CityParams { depots: Some(2), ..CityParams::new(50, 4) });
         // Forty sorties out of one depot in the same direction.

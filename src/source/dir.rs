@@ -4,7 +4,7 @@
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use super::{DataSource, MAX_FILE_BYTES};
+use super::layout::{DataSource, MAX_FILE_BYTES};
 use crate::error::Error;
 
 /// Reads files from a directory laid out like the web server.

@@ -7,7 +7,7 @@
 use std::io::Read;
 use std::time::Duration;
 
-use super::{DataSource, MAX_FILE_BYTES};
+use super::layout::{DataSource, MAX_FILE_BYTES};
 use crate::error::Error;
 
 /// How many times a request is tried in all.

@@ -10,53 +10,26 @@
 
 mod dir;
 mod http;
+mod layout;
 pub mod sample;
+pub mod text;
 mod wire;
 pub mod worldfile;
 
 pub use dir::{read_dir_files, read_text_file, DirFile, DirSource};
 pub use http::HttpSource;
+pub use layout::{
+    maps_path, valid_location, words_path, DataSource, MAX_FILE_BYTES, MAX_SENSORS,
+    MAX_ZONE_VERTICES, ZONES_PATH,
+};
 pub use sample::SampleSource;
+pub use text::{parse_date, parse_start, parse_starts_file};
 pub use worldfile::{campus_world, parse_world, world_to_geojson};
 
-use chrono::{Datelike, NaiveDate};
+use chrono::NaiveDate;
 
 use crate::error::Error;
 use crate::world::{World, SENSORS_PER_DAY};
-
-/// The most bytes any one input file may have; larger files are refused
-/// rather than read into memory.
-pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
-
-/// The most sensors a day may list.
-pub const MAX_SENSORS: usize = 1000;
-
-/// The most polygon vertices the no-fly zones may have in all (counting
-/// each ring's closing vertex). The real file has 36; a thousand keep the
-/// planner's visibility graph to a few seconds, where a few thousand would
-/// take minutes.
-pub const MAX_ZONE_VERTICES: usize = 1000;
-
-/// Something that serves files in the web server's layout.
-pub trait DataSource: Sync {
-    /// The URL or path a relative path resolves to, for messages.
-    fn locate(&self, path: &str) -> String;
-    /// The bytes of the file at `path` (relative, `/`-separated).
-    fn fetch(&self, path: &str) -> Result<Vec<u8>, Error>;
-}
-
-/// The relative path of a day's air-quality file.
-pub fn maps_path(date: NaiveDate) -> String {
-    format!("maps/{:04}/{:02}/{:02}/air-quality-data.json", date.year(), date.month(), date.day())
-}
-
-/// The relative path of a What3Words details file.
-pub fn words_path(location: &str) -> String {
-    format!("words/{}/details.json", location.replace('.', "/"))
-}
-
-/// The relative path of the no-fly zones file.
-pub const ZONES_PATH: &str = "buildings/no-fly-zones.geojson";
 
 /// A loaded day and what was noticed while loading it.
 #[derive(Debug)]
@@ -156,14 +129,4 @@ pub fn load_world_file(path: &std::path::Path) -> Result<World, Error> {
     let text =
         String::from_utf8(bytes).map_err(|e| bad(format!("not valid JSON: not UTF-8 ({e})")))?;
     worldfile::parse_world(&text).map_err(bad)
-}
-
-/// Checks that a What3Words address has three non-empty words made of
-/// characters that are safe in a path.
-pub fn valid_location(location: &str) -> bool {
-    let words: Vec<&str> = location.split('.').collect();
-    words.len() == 3
-        && words.iter().all(|w| {
-            !w.is_empty() && w.chars().all(|c| c.is_alphanumeric() || c == '-' || c == '_')
-        })
 }

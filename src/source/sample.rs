@@ -16,7 +16,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::DataSource;
+use super::layout::DataSource;
 use crate::error::Error;
 use crate::geometry::{Point, Polygon};
 use crate::world::{CONFINEMENT, SENSORS_PER_DAY};

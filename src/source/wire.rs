@@ -84,7 +84,7 @@ fn json_error(e: serde_json::Error) -> String {
 pub fn parse_air_quality(bytes: &[u8]) -> Result<Vec<Record>, String> {
     let records: Vec<Record> = serde_json::from_slice(bytes).map_err(json_error)?;
     for (i, r) in records.iter().enumerate() {
-        if !super::valid_location(&r.location) {
+        if !super::layout::valid_location(&r.location) {
             return Err(format!("record {i}: {:?} is not a three-word address", r.location));
         }
         if !r.battery.is_finite() || !(0.0..=100.0).contains(&r.battery) {
@@ -151,11 +151,11 @@ pub fn parse_zones(bytes: &[u8]) -> Result<Vec<NoFlyZone>, String> {
             // planner's visibility graph grow with the square and the cube
             // of the number of corners.
             vertices += ring.len();
-            if vertices > super::MAX_ZONE_VERTICES {
+            if vertices > super::layout::MAX_ZONE_VERTICES {
                 return Err(format!(
                     "feature {i} ({name}): more than {} polygon vertices in all; at most that \
                      many are supported",
-                    super::MAX_ZONE_VERTICES
+                    super::layout::MAX_ZONE_VERTICES
                 ));
             }
             if ring.len() < 4 || ring.first() != ring.last() {

@@ -36,74 +36,11 @@ pub fn parse_world(text: &str) -> Result<World, Bad> {
     world_from_value(&value, rules)
 }
 
-/// Strict JSON: serde_json refuses NaN, Infinity, comments and trailing
-/// data; duplicate keys are collected (the last one wins, as in Python).
+/// Strict JSON ([`crate::json::parse_strict`]): the value and the keys
+/// that appear twice in an object.
 fn parse_strict(text: &str) -> Result<(Value, Vec<String>), Bad> {
-    use serde::de::{DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};
-    use std::cell::RefCell;
-
-    #[derive(Clone, Copy)]
-    struct Strict<'a>(&'a RefCell<Vec<String>>);
-    impl<'de> DeserializeSeed<'de> for Strict<'_> {
-        type Value = Value;
-        fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Value, D::Error> {
-            d.deserialize_any(self)
-        }
-    }
-    impl<'de> Visitor<'de> for Strict<'_> {
-        type Value = Value;
-        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-            f.write_str("a JSON value")
-        }
-        fn visit_bool<E>(self, v: bool) -> Result<Value, E> {
-            Ok(Value::Bool(v))
-        }
-        fn visit_i64<E>(self, v: i64) -> Result<Value, E> {
-            Ok(Value::from(v))
-        }
-        fn visit_u64<E>(self, v: u64) -> Result<Value, E> {
-            Ok(Value::from(v))
-        }
-        fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Value, E> {
-            serde_json::Number::from_f64(v)
-                .map(Value::Number)
-                .ok_or_else(|| E::custom("a number that is not finite"))
-        }
-        fn visit_str<E>(self, v: &str) -> Result<Value, E> {
-            Ok(Value::String(v.to_owned()))
-        }
-        fn visit_string<E>(self, v: String) -> Result<Value, E> {
-            Ok(Value::String(v))
-        }
-        fn visit_unit<E>(self) -> Result<Value, E> {
-            Ok(Value::Null)
-        }
-        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Value, A::Error> {
-            let mut items = Vec::new();
-            while let Some(item) = seq.next_element_seed(self)? {
-                items.push(item);
-            }
-            Ok(Value::Array(items))
-        }
-        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Value, A::Error> {
-            let mut object = Map::new();
-            while let Some(key) = map.next_key::<String>()? {
-                let value = map.next_value_seed(self)?;
-                if object.insert(key.clone(), value).is_some() {
-                    self.0.borrow_mut().push(key);
-                }
-            }
-            Ok(Value::Object(object))
-        }
-    }
-
-    let duplicates = RefCell::new(Vec::new());
-    let mut de = serde_json::Deserializer::from_str(text);
-    let value = Strict(&duplicates)
-        .deserialize(&mut de)
-        .and_then(|v| de.end().map(|()| v))
-        .map_err(|e| format!("not valid JSON: {e}"))?;
-    Ok((value, duplicates.into_inner()))
+    let (value, duplicates) = crate::json::parse_strict(text);
+    Ok((value.map_err(|e| format!("not valid JSON: {e}"))?, duplicates))
 }
 
 /// The `"aqmaps"` member: the rules, with the decimals as written (the

@@ -11,7 +11,8 @@
 
 use serde_json::json;
 
-use super::{page_start, script_safe};
+use super::page::{page_end, page_start, script_safe};
+use super::player::*;
 use crate::render::{self, DayMap};
 
 fn data_json(map: &DayMap, notes: &[String]) -> String {
@@ -119,11 +120,7 @@ pub fn day_html(map: &DayMap, notes: &[String]) -> String {
         "</aside></div>\n<div id=\"tooltip\" hidden></div>\n",
         "<script id=\"flight-data\" type=\"application/json\">",
     ));
-    page.push_str(&data_json(map, notes));
-    page.push_str("</script>\n<script>\n");
-    page.push_str(DAY_JS);
-    page.push_str("</script>\n</body>\n</html>\n");
-    page
+    page_end(page, &data_json(map, notes), DAY_JS)
 }
 
 const DAY_CSS: &str = r##"
@@ -143,19 +140,17 @@ const DAY_CSS: &str = r##"
 .sortie, .badge { cursor: pointer; }
 "##;
 
-const DAY_JS: &str = r##""use strict";
+const DAY_JS: &str = concat!(
+    r##""use strict";
 (function () {
   var errors = [];
   window.addEventListener("error", function (e) {
     errors.push(String(e.message));
     document.body.setAttribute("data-errors", errors.join(" | "));
   });
-  var data = JSON.parse(document.getElementById("flight-data").textContent);
-  var NS = "http://www.w3.org/2000/svg";
-  var svg = document.querySelector("#map svg");
-  var overlay = svg.querySelector("#overlay");
-  var sensorsGroup = svg.querySelector("#sensors");
-  var sortiesGroup = svg.querySelector("#sorties");
+"##,
+    player_start!(),
+    r##"  var sortiesGroup = svg.querySelector("#sorties");
   var markers = [];
   Array.prototype.forEach.call(svg.querySelectorAll(".sensor"), function (m) {
     markers[Number(m.getAttribute("data-i"))] = m;
@@ -172,15 +167,9 @@ const DAY_JS: &str = r##""use strict";
   });
   var current = null, path = [], moves = 0, k = 0, timer = null, selected = -1, touched = [];
 
-  function el(name, attrs) {
-    var e = document.createElementNS(NS, name);
-    for (var a in attrs) e.setAttribute(a, attrs[a]);
-    return e;
-  }
-  function byId(id) { return document.getElementById(id); }
-  function fmt(v, d) { return Number(v).toFixed(d); }
-  function pos(lat, lng) { return fmt(lat, 6) + ", " + fmt(lng, 6); }
-  function duration(s) {
+"##,
+    player_helpers!(),
+    r##"  function duration(s) {
     s = Math.round(s); var m = Math.floor(s / 60), r = s % 60;
     return m + " min " + (r < 10 ? "0" : "") + r + " s";
   }
@@ -233,18 +222,16 @@ const DAY_JS: &str = r##""use strict";
   var flown = el("polyline", { id: "flown", fill: "none", stroke: "#e11d48", "stroke-width": "5",
     "stroke-opacity": "0.35", "stroke-linecap": "round", "stroke-linejoin": "round" });
   sensorsGroup.parentNode.insertBefore(flown, sensorsGroup);
-  var range = el("circle", { id: "read-range", r: data.read_range_px, fill: "#e11d48", "fill-opacity": "0.07",
-    stroke: "#e11d48", "stroke-width": "1.2", "stroke-dasharray": "4 3" });
-  var move = el("line", { id: "current-move", stroke: "#e11d48", "stroke-width": "4", "stroke-linecap": "round" });
+"##,
+    player_read_range!(),
+    r##"  var move = el("line", { id: "current-move", stroke: "#e11d48", "stroke-width": "4", "stroke-linecap": "round" });
   var drone = el("circle", { id: "drone", r: "6", fill: "#e11d48", stroke: "#fff", "stroke-width": "2" });
   [range, move, drone].forEach(function (e) { e.setAttribute("visibility", "hidden"); overlay.appendChild(e); });
   var slider = byId("move");
 
-  function heading(a, b) {
-    var deg = Math.atan2(b[3] - a[3], b[2] - a[2]) * 180 / Math.PI;
-    return ((Math.round(deg / 10) * 10) % 360 + 360) % 360;
-  }
-  function clearMarks() {
+"##,
+    player_heading!(),
+    r##"  function clearMarks() {
     touched.forEach(function (i) { markers[i].classList.remove("pending", "just-read"); });
     touched = [];
   }
@@ -334,22 +321,9 @@ const DAY_JS: &str = r##""use strict";
       ["Marker", s.colour + (s.symbol ? ", " + s.symbol : ", no symbol")]
     ];
   }
-  function showDetails(i) {
-    var box = byId("sensor-info");
-    box.textContent = "";
-    var dl = document.createElement("dl");
-    details(i).forEach(function (r) {
-      var dt = document.createElement("dt"); dt.textContent = r[0];
-      var dd = document.createElement("dd"); dd.textContent = r[1];
-      if (r[0] === "Marker") {
-        var sw = document.createElement("span"); sw.className = "swatch";
-        sw.style.background = data.sensors[i].colour; dd.insertBefore(sw, dd.firstChild);
-      }
-      dl.appendChild(dt); dl.appendChild(dd);
-    });
-    box.appendChild(dl);
-    var s = data.sensors[i];
-    if (s.sortie !== null) {
+"##,
+    player_details_box!(),
+    r##"    if (s.sortie !== null) {
       var b = document.createElement("button");
       b.textContent = "Go to sortie " + s.sortie + ", move " + s.read_at;
       b.addEventListener("click", function () { if (!current || current.n !== s.sortie) selectSortie(s.sortie, true); setMove(s.read_at); });
@@ -384,14 +358,9 @@ const DAY_JS: &str = r##""use strict";
     select(selected === i ? -1 : i);
   });
 
-  var list = byId("battery-list");
-  if (!data.batteries.length) {
-    var li = document.createElement("li"); li.textContent = "none"; li.style.cursor = "default"; list.appendChild(li);
-  }
-  data.batteries.forEach(function (i) {
-    var s = data.sensors[i];
-    var li = document.createElement("li");
-    li.textContent = s.location + " (sortie " + s.sortie + ", " + fmt(s.battery, 1) + " %)";
+"##,
+    player_battery_list!(),
+    r##"    li.textContent = s.location + " (sortie " + s.sortie + ", " + fmt(s.battery, 1) + " %)";
     li.addEventListener("click", function () {
       select(i);
       var m = markers[i].querySelector("g");
@@ -400,54 +369,33 @@ const DAY_JS: &str = r##""use strict";
     });
     list.appendChild(li);
   });
-  if (data.notes.length) {
-    data.notes.forEach(function (n) { var li = document.createElement("li"); li.textContent = n; li.style.cursor = "default"; byId("notes").appendChild(li); });
-  } else {
-    byId("notes-box").hidden = true;
-  }
-
-  function stop() { if (timer) { clearInterval(timer); timer = null; byId("play").textContent = "Play"; } }
-  function play() {
-    if (!current) return;
+"##,
+    player_notes_and_stop!(),
+    r##"    if (!current) return;
     if (timer) { stop(); return; }
     if (k >= moves) setMove(0);
     byId("play").textContent = "Pause";
     timer = setInterval(function () { if (k >= moves) stop(); else setMove(k + 1); }, 160);
   }
-  byId("first").addEventListener("click", function () { stop(); setMove(0); });
-  byId("prev").addEventListener("click", function () { stop(); setMove(k - 1); });
-  byId("next").addEventListener("click", function () { stop(); setMove(k + 1); });
-  byId("last").addEventListener("click", function () { stop(); setMove(moves); });
-  byId("play").addEventListener("click", play);
-  slider.addEventListener("input", function () { stop(); setMove(Number(slider.value)); });
-  document.addEventListener("keydown", function (e) {
-    if (e.target && e.target.tagName === "INPUT") return;
-    if (e.key === "ArrowRight") { stop(); setMove(k + 1); e.preventDefault(); }
-    else if (e.key === "ArrowLeft") { stop(); setMove(k - 1); e.preventDefault(); }
-    else if (e.key === "Home") { stop(); setMove(0); e.preventDefault(); }
-    else if (e.key === "End") { stop(); setMove(moves); e.preventDefault(); }
-    else if (e.key === " ") { play(); e.preventDefault(); }
-    else if (e.key === "+" || e.key === "=") { zoom(1.5); }
+"##,
+    player_controls!(),
+    r##"    else if (e.key === "+" || e.key === "=") { zoom(1.5); }
     else if (e.key === "-") { zoom(1 / 1.5); }
     else if (e.key === "0") { setView(full.slice()); }
   });
 
-  var hash = {};
-  location.hash.replace(/^#/, "").split("&").forEach(function (kv) {
-    var p = kv.split("="); if (p.length === 2) hash[p[0]] = p[1];
-  });
-  var first = hash.sortie !== undefined ? parseInt(hash.sortie, 10) : NaN;
+"##,
+    player_hash!(),
+    r##"  var first = hash.sortie !== undefined ? parseInt(hash.sortie, 10) : NaN;
   if (rows[first]) {
     selectSortie(first, false);
     if (hash.move !== undefined) setMove(parseInt(hash.move, 10) || 0);
   } else {
     setMove(0);
   }
-  if (hash.sensor !== undefined) {
-    var si = parseInt(hash.sensor, 10);
-    if (si >= 0 && si < data.sensors.length) select(si);
-  }
-  document.body.setAttribute("data-ready-ms", String(Math.round(performance.now())));
-  document.body.setAttribute("data-ready", "yes");
-})();
-"##;
+"##,
+    player_hash_sensor!(),
+    r##"  document.body.setAttribute("data-ready-ms", String(Math.round(performance.now())));
+"##,
+    player_ready!()
+);

@@ -87,7 +87,7 @@ fn planned() -> &'static Planned {
 }
 
 fn day_of(p: &Planned) -> DayPlan {
-    aqmaps::day::load_plan_dir(&p.dir, &p.world).expect("the plan directory loads")
+    aqmaps::run::day::load_plan_dir(&p.dir, &p.world).expect("the plan directory loads")
 }
 
 fn hex(c: &str) -> (u8, u8, u8) {

@@ -14,14 +14,13 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-use aqmaps::export::{
-    self, ExportOptions, Format, Leg, PlanFile, Route, WaypointSelection, READ_ACCEPTANCE_M,
-};
+use aqmaps::dayplan::{Leg, Route};
+use aqmaps::export::{self, ExportOptions, Format, PlanFile, WaypointSelection, READ_ACCEPTANCE_M};
 use aqmaps::geometry::{Point, Polygon};
-use aqmaps::job::{self, Job, Outcome};
 use aqmaps::plan::Effort;
+use aqmaps::run::job::{self, Job, Outcome};
 use aqmaps::source::SampleSource;
-use aqmaps::stats::{FlightStats, Projection};
+use aqmaps::stats::Projection;
 use aqmaps::world::{NoFlyZone, Reading, Sensor, World, CONFINEMENT};
 use chrono::NaiveDate;
 use kml::types::{Geometry, Placemark};
@@ -157,7 +156,7 @@ pub fn check_plan_fenced(
     assert_eq!(items[0]["command"], 22, "take-off first");
     assert_eq!(items.last().unwrap()["command"], 20, "return to launch last");
     let wps = &items[1..items.len() - 1];
-    let legs = route.waypoints(selection);
+    let legs = selection.legs(route);
     assert_eq!(wps.len(), legs.len(), "one waypoint per point");
     for (i, (w, leg)) in wps.iter().zip(&legs).enumerate() {
         assert_eq!(w["command"], 16);
@@ -433,7 +432,7 @@ fn kml_escapes_names() {
 #[test]
 fn stats_use_the_local_projection() {
     let o = outcome();
-    let s = FlightStats::of_outcome(o, 4.0);
+    let s = o.stats(4.0);
     // Independent sum over the moves with the two scale factors.
     let phi = ((CONFINEMENT.min_y + CONFINEMENT.max_y) / 2.0).to_radians();
     let m_lat = 111_132.954 - 559.822 * (2.0 * phi).cos() + 1.175 * (4.0 * phi).cos();

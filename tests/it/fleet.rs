@@ -353,7 +353,7 @@ proptest! {
         let world = generate_city(&CityParams { depots: Some(depots), ..CityParams::new(sensors, seed) })
             .with_max_moves(limit);
         let plan = plan_fleet(&world, &FleetConfig { seed, effort: Effort::Fast }, &|_, _| {}).unwrap();
-        let files = aqmaps::day::render(&plan, &world).unwrap();
+        let files = aqmaps::run::day::render(&plan, &world).unwrap();
         let mut view = PlanFiles::new();
         for (name, bytes) in &files {
             view.insert(name.clone(), bytes.clone());

@@ -1,4 +1,5 @@
 mod adversarial;
+mod architecture;
 mod check;
 mod cli;
 mod day;

@@ -10,9 +10,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use aqmaps::geometry::Point;
-use aqmaps::job::{self, Job};
 use aqmaps::plan::bound::Strength;
 use aqmaps::plan::Effort;
+use aqmaps::run::job::{self, Job};
 use aqmaps::source::DirSource;
 use chrono::{Datelike, NaiveDate};
 use rayon::prelude::*;

@@ -9,9 +9,9 @@
 use std::path::{Path, PathBuf};
 
 use aqmaps::geometry::{Point, Polygon};
-use aqmaps::job::{self, Job};
 use aqmaps::plan::Effort;
 use aqmaps::render::{self, Fonts, MapData, RenderOptions, Symbol};
+use aqmaps::run::job::{self, Job};
 use aqmaps::source::{DirSource, SampleSource};
 use aqmaps::world::NoFlyZone;
 use chrono::NaiveDate;
@@ -294,7 +294,7 @@ fn a_fresh_outcome_maps_with_its_lower_bound_and_reads() {
     let job =
         Job { date: date(), start, seed: 5678, effort: Effort::Fast, bound: Default::default() };
     let outcome = job::run(&SampleSource::new(), job).unwrap();
-    let map = MapData::from_outcome(&outcome).unwrap();
+    let map = outcome.map().unwrap();
     assert_eq!(map.moves(), outcome.plan.flight.moves().len());
     assert_eq!(map.sensors_read(), outcome.plan.flight.reads());
     assert_eq!(map.lower_bound, outcome.plan.lower_bound);
@@ -310,7 +310,7 @@ fn a_fresh_outcome_maps_with_its_lower_bound_and_reads() {
     let bound = outcome.plan.lower_bound.expect("a bound on the sample world");
     assert!(svg.contains(&format!("{} moves (lower bound {bound})", map.moves())), "title");
     let tmp = tempfile::tempdir().unwrap();
-    let name = render::write_map(tmp.path(), &outcome).unwrap();
+    let name = job::write_map(tmp.path(), &outcome).unwrap();
     assert_eq!(name, "map-01-01-2020.png");
     let p = Pixmap::decode_png(&std::fs::read(tmp.path().join(name)).unwrap()).unwrap();
     assert_eq!(p.width(), render::DEFAULT_WIDTH);

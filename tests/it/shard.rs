@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use aqmaps::generate::{generate_city, CityParams};
-use aqmaps::shard::{members, pair_keys, Shard};
+use aqmaps::run::shard::{members, pair_keys, Shard};
 use chrono::{Datelike, NaiveDate};
 use serde_json::Value;
 

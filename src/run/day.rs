@@ -1,17 +1,15 @@
-//! One fleet day end to end, shared by `aqmaps fleet` and the benchmarks:
-//! plan a world's sorties, render the whole plan directory into memory,
-//! check it with the independent referee, add the crew sheet (and the map
-//! and mission files when asked for), and (separately) write it all as one
-//! unit. Also [`load_plan_dir`], which reads a written plan directory back
+//! One fleet day end to end, shared by `aqmaps fleet`, `batch --worlds`
+//! and the benchmarks: plan a world's sorties, render the whole plan
+//! directory into memory, check it with the independent referee, and add
+//! the crew sheet (and the map and mission files when asked for); the
+//! caller writes it all as one unit with `run::files::write_plan_dir`.
+//! Also [`load_plan_dir`], which reads a written plan directory back
 //! (refereed) for `render`, `view`, `export` and `crew`.
 //!
-//! Nothing is written unless the check passed: a broken rule is an
-//! internal error. The directory is written next to its target and renamed
-//! into place, so a reader never sees a half-written plan, and a plan of
-//! fewer sorties never leaves an old `sortie-K.txt` behind. This module
-//! does not parse command lines or print.
+//! Nothing is returned for writing unless the check passed: a broken rule
+//! is an internal error. This module does not parse command lines, print
+//! or write files.
 
-use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
 
@@ -178,73 +176,4 @@ pub fn render(plan: &FleetPlan, world: &World) -> std::io::Result<Vec<(String, V
     report::write_plan_json(&mut summary, plan, world)?;
     files.push(("plan.json".to_string(), summary));
     Ok(files)
-}
-
-/// Writes `files` as the directory `out`, as one unit: into a fresh
-/// directory beside it, then renamed into place. An existing `out` must be
-/// empty or an earlier plan directory (it has a `plan.json`); it is
-/// replaced whole. On error `out` is left as it was.
-pub fn write_plan_dir(out: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
-    let fail = |path: &Path, source: std::io::Error| Error::Write {
-        path: path.display().to_string(),
-        source,
-    };
-    if out.exists() {
-        if !out.is_dir() {
-            return Err(Error::Usage(format!("{} exists and is not a directory", out.display())));
-        }
-        let empty = std::fs::read_dir(out).map_err(|e| fail(out, e))?.next().is_none();
-        if !empty && !out.join("plan.json").is_file() {
-            return Err(Error::Usage(format!(
-                "{} is not empty and is not a plan directory (no plan.json); choose another --out",
-                out.display()
-            )));
-        }
-    }
-    let parent = match out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let name = out
-        .file_name()
-        .ok_or_else(|| Error::Usage(format!("{} is not a directory name", out.display())))?
-        .to_string_lossy()
-        .to_string();
-    let tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".tmp")
-        .tempdir_in(parent)
-        .map_err(|e| fail(parent, e))?;
-    for (file, bytes) in files {
-        let path = tmp.path().join(file);
-        let mut f = std::fs::File::create(&path).map_err(|e| fail(&path, e))?;
-        f.write_all(bytes).map_err(|e| fail(&path, e))?;
-        f.sync_all().map_err(|e| fail(&path, e))?;
-    }
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(tmp.path(), std::fs::Permissions::from_mode(0o755))
-            .map_err(|e| fail(tmp.path(), e))?;
-    }
-    let fresh = tmp.keep();
-    let old = if out.exists() {
-        let old = parent.join(format!(".{name}.old.{}", std::process::id()));
-        std::fs::rename(out, &old).map_err(|e| fail(out, e))?;
-        Some(old)
-    } else {
-        None
-    };
-    if let Err(e) = std::fs::rename(&fresh, out) {
-        // Put the old plan back.
-        if let Some(old) = &old {
-            let _ = std::fs::rename(old, out);
-        }
-        let _ = std::fs::remove_dir_all(&fresh);
-        return Err(fail(out, e));
-    }
-    if let Some(old) = old {
-        let _ = std::fs::remove_dir_all(old);
-    }
-    Ok(())
 }

@@ -1,6 +1,7 @@
 //! One flight job, shared by `fly`, the team's command line and `batch`:
 //! load a day, plan, render both reports into memory, check them with the
-//! independent referee, and (separately) write them atomically.
+//! independent referee, and (separately) write them atomically, with the
+//! mission file and the map when asked for.
 //!
 //! Nothing is written unless the check passed: a broken rule is an
 //! internal error. Bad data (a good battery but no usable reading) is not:
@@ -9,21 +10,24 @@
 //! `batch --resume`: the outcome of a flight already on disk, re-checked.
 //! This module does not parse command lines or print.
 
-use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
 
 use chrono::NaiveDate;
 
+use super::files::write_atomically;
 use crate::check::{self, Report};
+use crate::dayplan::Route;
 use crate::error::Error;
+use crate::export;
 use crate::flight::FlightBuilder;
-use crate::geometry::Heading;
-use crate::geometry::Point;
+use crate::geometry::{Heading, Point};
 use crate::plan::bound::Strength;
 use crate::plan::{self, Effort, Plan, PlanConfig, PlanError};
+use crate::render::{self, MapData, RenderOptions};
 use crate::report;
 use crate::source::{load_day, DataSource};
+use crate::stats::FlightStats;
 use crate::world::{Marker, Reading, World};
 
 /// What to fly.
@@ -102,6 +106,24 @@ impl Outcome {
             .map(|(_, s)| (s.location.clone(), s.battery))
             .collect()
     }
+
+    /// The flight's figures in metres and seconds at `speed_m_s`, with
+    /// [`Outcome::battery_list`] as the batteries to replace.
+    pub fn stats(&self, speed_m_s: f64) -> FlightStats {
+        FlightStats::compute(&self.plan.flight, &self.world, self.battery_list(), speed_m_s)
+    }
+
+    /// The map of the flight: its readings file, with the day's batteries
+    /// and readings, the move of every read and the lower bound.
+    pub fn map(&self) -> Result<MapData, Error> {
+        MapData::of_flight(
+            &self.readings,
+            self.job.date,
+            &self.world,
+            &self.plan.flight,
+            self.plan.lower_bound,
+        )
+    }
 }
 
 /// Checks that `start` is a usable start for `world`, with a clear message.
@@ -167,52 +189,17 @@ pub fn run(source: &dyn DataSource, job: Job) -> Result<Outcome, Error> {
     })
 }
 
-/// Writes `bytes` to `dir/name` atomically: a temporary file in the same
-/// directory, flushed, then renamed over the target. On error the target is
-/// untouched and the temporary file removed.
-pub fn write_atomically(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), Error> {
-    let target = dir.join(name);
-    let fail = |source: std::io::Error| Error::Write { path: target.display().to_string(), source };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(fail)?;
-    tmp.write_all(bytes).map_err(fail)?;
-    // Temporary files are private (0600); reports are ordinary files.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644)).map_err(fail)?;
-    }
-    tmp.as_file().sync_all().map_err(fail)?;
-    tmp.persist(&target).map_err(|e| fail(e.error))?;
-    Ok(())
-}
-
-/// Removes what killed writers left in `dir` for the outputs `names`:
-/// the temporary files (or plan directories) `.NAME.RANDOM.tmp` of
-/// [`write_atomically`] and [`crate::day::write_plan_dir`], which never look
-/// like a finished output. Only for outputs no running process writes (a
-/// resumed shard's own). Errors are ignored: a leftover is only clutter.
-pub fn remove_stale_temporaries(dir: &Path, names: &std::collections::HashSet<String>) {
-    let Ok(entries) = std::fs::read_dir(dir) else { return };
-    for entry in entries.flatten() {
-        let file = entry.file_name().to_string_lossy().into_owned();
-        let name = file
-            .strip_prefix('.')
-            .and_then(|f| f.strip_suffix(".tmp"))
-            .and_then(|f| f.rsplit_once('.'))
-            .map(|(name, _random)| name);
-        if name.is_some_and(|n| names.contains(n)) {
-            let path = entry.path();
-            let _ = if path.is_dir() {
-                std::fs::remove_dir_all(&path)
-            } else {
-                std::fs::remove_file(&path)
-            };
-        }
-    }
+/// Renders `flight` with the report writers and checks the two texts: the
+/// whole-flight check run before anything is written.
+pub fn check_flight(flight: &crate::flight::Flight, world: &World) -> Report {
+    let mut flightpath = Vec::new();
+    report::write_flightpath(&mut flightpath, flight, world)
+        .expect("writing into memory cannot fail");
+    let mut readings = Vec::new();
+    report::write_readings(&mut readings, flight, world).expect("writing into memory cannot fail");
+    let flightpath = String::from_utf8(flightpath).expect("the writers emit UTF-8");
+    let readings = String::from_utf8(readings).expect("the writers emit UTF-8");
+    check::check_files(&flightpath, Some(&readings), world, flight.start())
 }
 
 /// Writes both reports of `outcome` into `dir`; returns the file names.
@@ -222,6 +209,35 @@ pub fn write_reports(dir: &Path, outcome: &Outcome) -> Result<[String; 2], Error
     write_atomically(dir, &fp, &outcome.flightpath)?;
     write_atomically(dir, &rd, &outcome.readings)?;
     Ok([fp, rd])
+}
+
+/// Renders the flight of `outcome` in `format` with the default altitude
+/// and waypoints and the given speed, and writes it atomically into `dir`
+/// under [`export::Format::file_name`]; returns the file name. Used by
+/// `fly --export` and `batch --export`, after the reports are written.
+pub fn write_export(
+    dir: &Path,
+    outcome: &Outcome,
+    format: export::Format,
+    speed_m_s: f64,
+) -> Result<String, Error> {
+    let options = export::ExportOptions { speed_m_s, ..export::ExportOptions::default() };
+    let route = Route::from_flight(&outcome.plan.flight);
+    let bytes = export::render(format, &route, &outcome.world, outcome.job.date, &options)
+        .map_err(|e| Error::IllegalFlight(format!("export failed: {e}")))?;
+    let name = format.file_name(outcome.job.date);
+    write_atomically(dir, &name, &bytes)?;
+    Ok(name)
+}
+
+/// Draws the map of `outcome` as a PNG and writes it atomically into
+/// `dir` as `map-DD-MM-YYYY.png`; returns the file name.
+pub fn write_map(dir: &Path, outcome: &Outcome) -> Result<String, Error> {
+    let map = outcome.map()?;
+    let bytes = render::png(&render::svg(&map, &RenderOptions::default()), render::DEFAULT_WIDTH)?;
+    let name = render::map_name(outcome.job.date);
+    write_atomically(dir, &name, &bytes)?;
+    Ok(name)
 }
 
 /// The outcome of a job whose reports are already in `dir` (and the files

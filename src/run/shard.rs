@@ -19,8 +19,8 @@
 //! - [`merge`]: reads every shard summary of a directory, refuses (one line
 //!   naming the file) a missing, duplicated or foreign shard or one of
 //!   another `N`, and rebuilds the unsharded summary with the same code
-//!   that summarises an unsharded run ([`crate::batch::Summary::from_rows`],
-//!   [`crate::fleet_batch::WorldSummary::from_rows`]).
+//!   that summarises an unsharded run ([`Summary::from_rows`],
+//!   [`WorldSummary::from_rows`] in `run::summary`).
 //!
 //! It deliberately does not plan, check, schedule, retry or distribute
 //! anything (Slurm or another engine runs the shards; `deploy/slurm/`), and
@@ -34,10 +34,11 @@ use chrono::NaiveDate;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::batch::{Row, Summary};
+use super::files::write_atomically;
+use super::summary::{start_text, Row, Summary, WorldRow, WorldSummary};
 use crate::error::Error;
-use crate::fleet_batch::{WorldRow, WorldSummary};
 use crate::geometry::Point;
+use crate::source::parse_date;
 
 /// Share `index` (1-based) of `count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -240,13 +241,7 @@ impl Inputs {
             let keys: Vec<usize> = (0..self.worlds.len()).collect();
             return Ok(members(&keys, shard));
         }
-        let dates = self
-            .dates
-            .iter()
-            .map(|d| {
-                NaiveDate::parse_from_str(d, "%Y-%m-%d").map_err(|_| format!("bad date {d:?}"))
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let dates = self.dates.iter().map(|d| parse_date(d)).collect::<Result<Vec<_>, _>>()?;
         Ok(members(&pair_keys(&dates, self.starts.len()), shard))
     }
 
@@ -255,12 +250,6 @@ impl Inputs {
         let s = self.starts.len().max(1);
         (self.dates[pos / s].clone(), self.starts[pos % s].clone())
     }
-}
-
-/// A start as every summary writes it: `LAT,LON`, shortest round-trip
-/// doubles.
-pub fn start_text(p: Point) -> String {
-    format!("{},{}", p.y, p.x)
 }
 
 /// The name of the inputs record in a batch's output directory.
@@ -290,7 +279,7 @@ pub fn claim(out: &Path, inputs: &Inputs) -> Result<(), Error> {
     }
     let mut text = serde_json::to_string_pretty(inputs).expect("inputs serialise");
     text.push('\n');
-    crate::job::write_atomically(out, INPUTS_FILE, text.as_bytes())
+    write_atomically(out, INPUTS_FILE, text.as_bytes())
 }
 
 /// What a shard summary adds to the summary: which shard, how many items
@@ -330,7 +319,7 @@ pub fn write_summary(
     let mut text = serde_json::to_string_pretty(&Value::Object(map)).expect("serialises");
     text.push('\n');
     let name = shard.file_name();
-    crate::job::write_atomically(out, &name, text.as_bytes())?;
+    write_atomically(out, &name, text.as_bytes())?;
     Ok(out.join(name))
 }
 
@@ -355,55 +344,6 @@ pub struct Merged {
     pub resumed: usize,
     /// The command's inputs.
     pub inputs: Inputs,
-}
-
-#[derive(Deserialize)]
-struct LowBatteryWire {
-    location: String,
-    battery: f64,
-}
-
-#[derive(Deserialize)]
-struct FlightWire {
-    date: String,
-    start: String,
-    moves: usize,
-    lower_bound: Option<usize>,
-    sensors_read: usize,
-    sensors: usize,
-    legal: bool,
-    complete: bool,
-    plan_seconds: f64,
-    #[serde(default)]
-    bound_seconds: f64,
-    metres: f64,
-    duration_seconds: f64,
-    low_battery: Vec<LowBatteryWire>,
-    failure: Option<String>,
-}
-
-impl FlightWire {
-    fn into_row(self) -> Result<Row, String> {
-        let date = NaiveDate::parse_from_str(&self.date, "%Y-%m-%d")
-            .map_err(|_| format!("bad date {:?}", self.date))?;
-        let start = crate::cli::parse_start(&self.start)?;
-        Ok(Row {
-            date,
-            start,
-            moves: self.moves,
-            lower_bound: self.lower_bound,
-            sensors_read: self.sensors_read,
-            sensors: self.sensors,
-            legal: self.legal,
-            complete: self.complete,
-            plan_seconds: self.plan_seconds,
-            bound_seconds: self.bound_seconds,
-            failure: self.failure,
-            low_battery: self.low_battery.into_iter().map(|l| (l.location, l.battery)).collect(),
-            metres: self.metres,
-            duration_seconds: self.duration_seconds,
-        })
-    }
 }
 
 /// One parsed shard file.
@@ -546,9 +486,7 @@ pub fn merge(dir: &Path) -> Result<Merged, Error> {
                 }
                 worlds[pos] = Some(r);
             } else {
-                let r = serde_json::from_value::<FlightWire>(row.clone())
-                    .map_err(|e| e.to_string())
-                    .and_then(FlightWire::into_row)
+                let r = Row::from_json(row.clone())
                     .map_err(|e| bad(&f.name, format!("a flight row is not valid: {e}")))?;
                 let (d, s) = inputs.pair(pos);
                 if r.date.to_string() != d || start_text(r.start) != s {

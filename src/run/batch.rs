@@ -1,0 +1,247 @@
+//! Many flights at once: every (day, start) pair of a date range, planned in
+//! parallel with rayon, each re-checked by the referee, summarised in one
+//! table or JSON object.
+//!
+//! With a [`Shard`] it plans only that share of the pairs (see
+//! `run::shard`); with `resume` it takes a pair whose reports are
+//! already written and pass the referee from disk ([`job::finished`])
+//! instead of planning it again.
+//!
+//! Each pair gives a [`Row`]; the figures over them are
+//! [`Summary::from_rows`] (`run::summary`, pure, also used by `merge`).
+//! This module does not parse command lines or print.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use chrono::NaiveDate;
+use rayon::prelude::*;
+
+use super::files::remove_stale_temporaries;
+use super::job::{self, Job};
+use super::progress;
+use super::shard::{self, Shard};
+use super::summary::{Row, Summary};
+use crate::error::Error;
+use crate::geometry::Point;
+use crate::plan::Effort;
+use crate::source::DataSource;
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct BatchConfig {
+    /// The days to fly (see [`dates`] for a range).
+    pub dates: Vec<NaiveDate>,
+    /// The starts; every day is flown from each.
+    pub starts: Vec<Point>,
+    /// Planner seed.
+    pub seed: u64,
+    /// Planner effort.
+    pub effort: Effort,
+    /// Which lower bound each flight reports.
+    pub bound: crate::plan::bound::Strength,
+    /// Worker threads (0 = one per core).
+    pub jobs: usize,
+    /// Where to write every flight's reports, if anywhere.
+    pub out: Option<PathBuf>,
+    /// Show a progress bar (only sensible on a terminal).
+    pub progress: bool,
+    /// Also export every flight in this format beside its reports (only
+    /// when `out` is set).
+    pub export: Option<crate::export::Format>,
+    /// Cruise speed for the duration estimate, in m/s.
+    pub speed: f64,
+    /// Also draw every flight's map as `map-DD-MM-YYYY.png` beside its
+    /// reports (only when `out` is set).
+    pub render: bool,
+    /// Plan only this share of the pairs ([`shard::members`]).
+    pub shard: Option<Shard>,
+    /// Take pairs whose outputs are already in `out` and pass the referee
+    /// from there instead of planning them (only when `out` is set).
+    pub resume: bool,
+    /// A test hook: stop (as if killed, with an error and no summary) once
+    /// this many flights have been planned and written in this run.
+    pub stop_after: Option<usize>,
+}
+
+/// Every date from `from` to `to`, inclusive.
+pub fn dates(from: NaiveDate, to: NaiveDate) -> Vec<NaiveDate> {
+    from.iter_days().take_while(|d| *d <= to).collect()
+}
+
+/// Where the reports of one pair go inside `out`: directly when there is
+/// one start, else a sub-directory per start.
+fn out_dir(out: &std::path::Path, start: Point, many: bool) -> PathBuf {
+    if many {
+        out.join(format!("start_{}_{}", start.y, start.x))
+    } else {
+        out.to_path_buf()
+    }
+}
+
+/// Runs the batch: every pair, or the pairs of `cfg.shard`, in the order
+/// the batch enumerates them. Returns the summary and how many pairs were
+/// taken from disk (`cfg.resume`).
+pub fn run(source: &dyn DataSource, cfg: &BatchConfig) -> Result<(Summary, usize), Error> {
+    if cfg.starts.is_empty() {
+        return Err(Error::Usage("no start positions given".into()));
+    }
+    if cfg.dates.is_empty() {
+        return Err(Error::Usage("no days to fly".into()));
+    }
+    let days = &cfg.dates;
+    let mut pairs: Vec<(NaiveDate, Point)> =
+        days.iter().flat_map(|&d| cfg.starts.iter().map(move |&s| (d, s))).collect();
+    if let Some(shard) = cfg.shard {
+        let keys = shard::pair_keys(days, cfg.starts.len());
+        pairs = shard::members(&keys, shard).into_iter().map(|i| pairs[i]).collect();
+    }
+    let many = cfg.starts.len() > 1;
+    if let Some(out) = &cfg.out {
+        for &s in &cfg.starts {
+            let dir = out_dir(out, s, many);
+            std::fs::create_dir_all(&dir)
+                .map_err(|source| Error::Write { path: dir.display().to_string(), source })?;
+        }
+    }
+    if let (Some(out), true) = (&cfg.out, cfg.resume) {
+        // What a killed run of this shard left half-written.
+        let mut names: std::collections::HashMap<PathBuf, std::collections::HashSet<String>> =
+            Default::default();
+        for &(date, start) in &pairs {
+            let set = names.entry(out_dir(out, start, many)).or_default();
+            set.extend(output_names(date, cfg.export, cfg.render));
+        }
+        for (dir, set) in &names {
+            remove_stale_temporaries(dir, set);
+        }
+    }
+    let bar = progress::bar(pairs.len() as u64, "flights ({eta} left)", cfg.progress);
+    let pool = progress::pool(cfg.jobs)?;
+    let planned = AtomicUsize::new(0);
+    let resumed = AtomicUsize::new(0);
+    let stop = cfg.stop_after.unwrap_or(usize::MAX);
+    let t0 = Instant::now();
+    let rows: Vec<Option<Row>> = pool.install(|| {
+        pairs
+            .par_iter()
+            .map(|&(date, start)| {
+                if planned.load(Ordering::SeqCst) >= stop {
+                    return None;
+                }
+                let job = Job { date, start, seed: cfg.seed, effort: cfg.effort, bound: cfg.bound };
+                let out = cfg.out.as_ref().map(|o| out_dir(o, start, many));
+                let done = match &out {
+                    Some(dir) if cfg.resume => {
+                        let names = output_names(date, cfg.export, cfg.render);
+                        job::finished(source, job, dir, &names[2..])
+                    }
+                    _ => None,
+                };
+                let row = match done {
+                    Some(outcome) => {
+                        resumed.fetch_add(1, Ordering::SeqCst);
+                        row_of(&outcome, cfg.speed)
+                    }
+                    None => {
+                        let row = flight_row(source, job, out, cfg.export, cfg.speed, cfg.render);
+                        planned.fetch_add(1, Ordering::SeqCst);
+                        row
+                    }
+                };
+                bar.inc(1);
+                Some(row)
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let Some(rows) = rows.into_iter().collect::<Option<Vec<Row>>>() else {
+        return Err(Error::Usage(format!(
+            "stopped after {} planned flights, as AQMAPS_STOP_AFTER (a test hook) asks; \
+             no summary written (rerun with --resume)",
+            planned.load(Ordering::SeqCst)
+        )));
+    };
+    Ok((Summary::from_rows(rows, t0.elapsed().as_secs_f64()), resumed.load(Ordering::SeqCst)))
+}
+
+/// The files a pair writes: its two reports, then its export and map if
+/// asked for.
+fn output_names(
+    date: NaiveDate,
+    export: Option<crate::export::Format>,
+    render: bool,
+) -> Vec<String> {
+    let mut names = vec![crate::report::flightpath_name(date), crate::report::readings_name(date)];
+    names.extend(export.map(|f| f.file_name(date)));
+    if render {
+        names.push(crate::render::map_name(date));
+    }
+    names
+}
+
+/// The summary row of a planned (or resumed) flight, before writing.
+fn row_of(outcome: &job::Outcome, speed: f64) -> Row {
+    let stats = outcome.stats(speed);
+    let mut row = Row {
+        date: outcome.job.date,
+        start: outcome.job.start,
+        moves: outcome.report.moves,
+        lower_bound: outcome.plan.lower_bound,
+        sensors_read: outcome.report.sensors_read,
+        sensors: outcome.report.sensors_total,
+        legal: outcome.report.legal(),
+        complete: outcome.report.complete(),
+        plan_seconds: outcome.plan_seconds,
+        bound_seconds: outcome.bound_seconds,
+        failure: None,
+        low_battery: outcome.battery_list(),
+        metres: stats.metres,
+        duration_seconds: stats.seconds,
+    };
+    let mut reasons: Vec<String> = outcome
+        .no_reading()
+        .iter()
+        .map(|(loc, _, reading)| {
+            format!("bad data: sensor {loc} was read but gave no reading ({reading:?})")
+        })
+        .collect();
+    if row.sensors_read < row.sensors {
+        reasons.push(format!("read {} of {} sensors", row.sensors_read, row.sensors));
+    }
+    if !outcome.report.returned {
+        reasons.push("did not return to the start".into());
+    }
+    if !reasons.is_empty() {
+        row.failure = Some(reasons.join("; "));
+    }
+    row
+}
+
+fn flight_row(
+    source: &dyn DataSource,
+    job: Job,
+    out: Option<PathBuf>,
+    export: Option<crate::export::Format>,
+    speed: f64,
+    render: bool,
+) -> Row {
+    let outcome = match job::run(source, job) {
+        Ok(outcome) => outcome,
+        Err(e) => return Row::failed(job.date, job.start, e.to_string()),
+    };
+    let mut row = row_of(&outcome, speed);
+    if let Some(dir) = out {
+        if let Err(e) = job::write_reports(&dir, &outcome).and_then(|_| {
+            export.map_or(Ok(()), |f| job::write_export(&dir, &outcome, f, speed).map(drop))
+        }) {
+            row.failure = Some(e.to_string());
+            row.legal = false;
+        } else if let Err(e) = render.then(|| job::write_map(&dir, &outcome)).transpose() {
+            row.failure = Some(e.to_string());
+            row.legal = false;
+        }
+    }
+    row
+}
