@@ -225,14 +225,7 @@ pub(super) fn export(a: ExportArgs) -> Result<ExitCode, Error> {
         output => {
             let default = PathBuf::from(format.file_name(date));
             let path = output.map_or(default, Path::to_path_buf);
-            let name = path
-                .file_name()
-                .ok_or_else(|| Error::Usage(format!("{} is not a file name", path.display())))?;
-            let dir = match path.parent() {
-                Some(d) if !d.as_os_str().is_empty() => d,
-                _ => Path::new("."),
-            };
-            crate::run::files::write_atomically(dir, &name.to_string_lossy(), &bytes)?;
+            write_file(&path, &bytes)?;
             eprintln!("wrote {}", path.display());
         }
     }
