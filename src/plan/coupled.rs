@@ -231,7 +231,30 @@ pub enum Coupling {
 /// with `e` its legs' extra moves is feasible (`u = min(e_ab, δ)`; one triple
 /// uses each arc at each end), so this is a relaxation too, and it is at
 /// least the halved one (every `e_ab` is at least both of its sums).
+///
+/// The LP is written without `u`: a costly triple has two variables,
+/// `y′_abc` whose `δ` is charged to the arc in and `y″_abc` charged to the
+/// arc out (`Σ_c δ·y′_abc ≤ e_ab`, `Σ_a δ·y″_abc ≤ e_bc`), both counting
+/// in the triple's transport rows. That is the same polytope under
+/// `y = y′ + y″`, `u = δ·y′` (so `0 ≤ u ≤ δ·y` is `y′, y″ ≥ 0`), with one
+/// row fewer per costly triple: the same optimum, found faster.
+///
+/// The subtour cuts start from the single-linkage clusters of the leg
+/// costs (one cut per cluster, no solve needed), then those the LP of the
+/// pairwise tour still breaks, then those this LP breaks, until none is
+/// left: the separation is exact (a minimum cut from the start to every
+/// sensor), so the optimum does not depend on where the cuts start.
 pub fn lp_relaxation(model: &Model, coupling: Coupling, neighbours: usize) -> Option<f64> {
+    lp_from(model, coupling, neighbours, cluster_cuts(model))
+}
+
+/// [`lp_relaxation`] with the subtour cuts starting from `first`.
+fn lp_from(
+    model: &Model,
+    coupling: Coupling,
+    neighbours: usize,
+    first: Vec<Vec<bool>>,
+) -> Option<f64> {
     let m = model.nodes();
     let split = coupling == Coupling::Split;
     let mut pb = Problem::new(OptimizationDirection::Minimize);
@@ -285,21 +308,24 @@ pub fn lp_relaxation(model: &Model, coupling: Coupling, neighbours: usize) -> Op
         let mut in_rows: Vec<Vec<(Variable, f64)>> = vec![Vec::new(); m];
         let mut out_rows: Vec<Vec<(Variable, f64)>> = vec![Vec::new(); m];
         let (mut free_in, mut free_out) = (Vec::new(), Vec::new());
-        // Split: the shares taken from the arc in, and the rest from the arc out.
+        // Split: the shares charged to the arc in, and those to the arc out.
         let mut share_in: Vec<Vec<(Variable, f64)>> = vec![Vec::new(); m];
         let mut share_out: Vec<Vec<(Variable, f64)>> = vec![Vec::new(); m];
         for &a in &ins {
             for &c in outs.iter().filter(|&&c| valid(a, c)) {
                 let d = f64::from(model.delta(a, b, c));
-                let y = pb.add_var(if split { 0.0 } else { 0.5 * d }, (0.0, 1.0));
-                in_rows[a].push((y, 1.0));
-                out_rows[c].push((y, 1.0));
                 if split && d > 0.0 {
-                    let u = pb.add_var(0.0, (0.0, d));
-                    pb.add_constraint([(u, 1.0), (y, -d)], ComparisonOp::Le, 0.0);
-                    share_in[a].push((u, 1.0));
-                    share_out[c].push((y, d));
-                    share_out[c].push((u, -1.0));
+                    // y′ (its δ on the arc in) and y″ (on the arc out).
+                    let y_in = pb.add_var(0.0, (0.0, 1.0));
+                    let y_out = pb.add_var(0.0, (0.0, 1.0));
+                    in_rows[a].extend([(y_in, 1.0), (y_out, 1.0)]);
+                    out_rows[c].extend([(y_in, 1.0), (y_out, 1.0)]);
+                    share_in[a].push((y_in, d));
+                    share_out[c].push((y_out, d));
+                } else {
+                    let y = pb.add_var(if split { 0.0 } else { 0.5 * d }, (0.0, 1.0));
+                    in_rows[a].push((y, 1.0));
+                    out_rows[c].push((y, 1.0));
                 }
             }
             let y = pb.add_var(0.0, (0.0, 1.0));
@@ -347,7 +373,7 @@ pub fn lp_relaxation(model: &Model, coupling: Coupling, neighbours: usize) -> Op
     }
     // Start from the cuts the tour LP of the pairwise costs needs (cheap,
     // and mostly the ones needed here), then add what this LP still breaks.
-    let mut seen = tour_cuts(model);
+    let mut seen = tour_cuts(model, first);
     for s in &seen {
         pb.add_constraint(cut_row(&x, s), ComparisonOp::Ge, 1.0);
     }
@@ -394,9 +420,43 @@ fn cut_loop(
     Some(sol)
 }
 
-/// The subtour cuts that the LP of the pairwise tour (arcs only) needs.
+/// One subtour cut per cluster of single-linkage clustering on the leg
+/// costs (`min(P_ij, P_ji)`, ties by node), as the node set `S ∋ 0` on the
+/// far side of the cluster: tours cross the borders of tight clusters
+/// exactly twice, so these are mostly the cuts the LPs need, found
+/// without a solve. Any set is a valid cut; the loops add the rest.
+fn cluster_cuts(model: &Model) -> Vec<Vec<bool>> {
+    let m = model.nodes();
+    let mut edges: Vec<(u32, usize, usize)> = Vec::new();
+    for i in 0..m {
+        for j in i + 1..m {
+            edges.push((model.p[i][j].min(model.p[j][i]), i, j));
+        }
+    }
+    edges.sort_unstable();
+    let mut cluster: Vec<usize> = (0..m).collect();
+    let mut cuts = Vec::new();
+    for (_, i, j) in edges {
+        let (ci, cj) = (cluster[i], cluster[j]);
+        if ci == cj {
+            continue;
+        }
+        cluster.iter_mut().filter(|c| **c == cj).for_each(|c| *c = ci);
+        let inside: Vec<bool> = cluster.iter().map(|&c| c == ci).collect();
+        let size = inside.iter().filter(|&&v| v).count();
+        if size >= m - 1 {
+            break; // the next merge closes the tree: no proper cut is left
+        }
+        // The side holding the start.
+        cuts.push(if inside[0] { inside } else { inside.iter().map(|v| !v).collect() });
+    }
+    cuts
+}
+
+/// The subtour cuts that the LP of the pairwise tour (arcs only) needs,
+/// starting from `cuts` (kept, first).
 #[allow(clippy::needless_range_loop)] // matrices by index
-fn tour_cuts(model: &Model) -> Vec<Vec<bool>> {
+fn tour_cuts(model: &Model, cuts: Vec<Vec<bool>>) -> Vec<Vec<bool>> {
     let m = model.nodes();
     let mut pb = Problem::new(OptimizationDirection::Minimize);
     let mut x: Vec<Vec<Option<Variable>>> = vec![vec![None; m]; m];
@@ -413,7 +473,10 @@ fn tour_cuts(model: &Model) -> Vec<Vec<bool>> {
         let inc: Vec<(Variable, f64)> = (0..m).filter_map(|j| x[j][i].map(|v| (v, 1.0))).collect();
         pb.add_constraint(inc, ComparisonOp::Eq, 1.0);
     }
-    let mut seen = Vec::new();
+    for s in &cuts {
+        pb.add_constraint(cut_row(&x, s), ComparisonOp::Ge, 1.0);
+    }
+    let mut seen = cuts;
     if let Some(sol) = pb.solve().ok().and_then(|o| o.into_solution().ok()) {
         // Whatever this finds is valid; a failure just starts from nothing.
         let _ = cut_loop(sol, &x, &mut seen);
@@ -614,6 +677,55 @@ mod tests {
         assert_eq!(m.delta(2, 1, 3), 0);
     }
 
+    /// A random abstract instance of `n` sensors: leg costs 1..=6 and, when
+    /// `coupled`, coupling terms 0..=3.
+    #[allow(clippy::needless_range_loop)] // matrices by index
+    fn random_model(n: usize, coupled: bool, next: &mut impl FnMut(u64) -> u32) -> Model {
+        let m = n + 1;
+        let mut p = vec![vec![0u32; m]; m];
+        for i in 0..m {
+            for j in 0..m {
+                if i != j {
+                    p[i][j] = 1 + next(6);
+                }
+            }
+        }
+        let delta = (0..m * m * m).map(|_| if coupled { next(4) } else { 0 }).collect();
+        Model { n, p, delta }
+    }
+
+    /// The clusters' cuts are proper node sets holding the start (so each
+    /// is a valid subtour cut), and starting from them gives the optimum
+    /// of starting from none (the separation is exact), on random
+    /// instances the size of the LP's (more than 7 sensors).
+    #[test]
+    fn where_the_cuts_start_does_not_change_the_optimum() {
+        let mut seed = 4242u64;
+        let mut next = |k: u64| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 33) % k) as u32
+        };
+        for n in [8, 10, 13, 16] {
+            for round in 0..3 {
+                let model = random_model(n, round != 1, &mut next);
+                let cuts = cluster_cuts(&model);
+                assert!(!cuts.is_empty(), "n={n}: no clusters");
+                for s in &cuts {
+                    let size = s.iter().filter(|&&v| v).count();
+                    assert!(s[0] && size < n + 1, "n={n}: cut {s:?}");
+                }
+                for coupling in [Coupling::Halved, Coupling::Split] {
+                    let from_clusters = lp_relaxation(&model, coupling, NEIGHBOURS).unwrap();
+                    let from_none = lp_from(&model, coupling, NEIGHBOURS, Vec::new()).unwrap();
+                    assert!(
+                        (from_clusters - from_none).abs() < 1e-6,
+                        "n={n} {coupling:?}: {from_clusters} from the clusters, {from_none} from none"
+                    );
+                }
+            }
+        }
+    }
+
     /// On random abstract instances the LP relaxation never exceeds the
     /// enumerated minimum, and its cuts make it at least the relaxation of
     /// the pairwise costs alone where the couplings vanish.
@@ -627,18 +739,7 @@ mod tests {
         };
         for n in 2..=7usize {
             for round in 0..6 {
-                let m = n + 1;
-                let mut p = vec![vec![0u32; m]; m];
-                for i in 0..m {
-                    for j in 0..m {
-                        if i != j {
-                            p[i][j] = 1 + next(6);
-                        }
-                    }
-                }
-                let delta =
-                    (0..m * m * m).map(|_| if round % 2 == 0 { next(4) } else { 0 }).collect();
-                let model = Model { n, p, delta };
+                let model = random_model(n, round % 2 == 0, &mut next);
                 let lp =
                     lp_relaxation(&model, Coupling::Halved, usize::MAX).expect("the LP solves");
                 let opt = enumerate(&model, Coupling::Halved) as f64 / 2.0;
