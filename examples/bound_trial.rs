@@ -4,6 +4,9 @@
 //! time each took, then the means over the days and over the 12 days DD=MM
 //! of 2020 among them. Start (55.944425, −3.188396); all 33 sensors (every
 //! real day's flight reads them all). One thread, so times are per day.
+//! Each day also asks the memoised `bound::strongest` (`plan::memo`), which
+//! must give the computed bound (it panics otherwise), and prints its time:
+//! the first day of each distinct set of sensors computes, the rest look up.
 //! Needs ../shared/webserver.
 use aqmaps::geometry::Point;
 use aqmaps::plan::{bound, coupled, legs};
@@ -49,10 +52,18 @@ fn main() {
         }
         let strong = shared.map_or(pair, |s| s.max(pair));
         let (tp, ts) = ((t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64());
-        println!("{d} pairwise {pair} shared {shared:?} strongest {strong} time {tp:.3} {ts:.3}");
-        rows.push((*d, pair, strong, tp, ts));
+        // The memoised bound (`plan::memo`) must be the one just computed,
+        // whether it is remembered from an earlier day or computed now.
+        let t5 = Instant::now();
+        let memo = bound::strongest(w, start, &all);
+        let tm = t5.elapsed().as_secs_f64();
+        assert_eq!(memo, strong, "{d}: the memo's bound differs from the computed one");
+        println!(
+            "{d} pairwise {pair} shared {shared:?} strongest {strong} time {tp:.3} {ts:.3} memo {tm:.4}"
+        );
+        rows.push((*d, pair, strong, tp, ts, tm));
     }
-    let summary = |name: &str, rows: &[&(NaiveDate, usize, usize, f64, f64)]| {
+    let summary = |name: &str, rows: &[&(NaiveDate, usize, usize, f64, f64, f64)]| {
         if rows.is_empty() {
             return;
         }
@@ -60,13 +71,14 @@ fn main() {
         let mut ts: Vec<f64> = rows.iter().map(|r| r.4).collect();
         ts.sort_by(f64::total_cmp);
         println!(
-            "{name}: {} days, pairwise mean {:.2}, strongest mean {:.2}, shared-bound time mean {:.3} s, median {:.3} s, max {:.3} s",
+            "{name}: {} days, pairwise mean {:.2}, strongest mean {:.2}, shared-bound time mean {:.3} s, median {:.3} s, max {:.3} s; memoised strongest mean {:.4} s",
             rows.len(),
             rows.iter().map(|r| r.1 as f64).sum::<f64>() / n,
             rows.iter().map(|r| r.2 as f64).sum::<f64>() / n,
             ts.iter().sum::<f64>() / n,
             ts[ts.len() / 2],
             ts[ts.len() - 1],
+            rows.iter().map(|r| r.5).sum::<f64>() / n,
         );
     };
     summary("all", &rows.iter().collect::<Vec<_>>());

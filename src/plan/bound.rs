@@ -42,6 +42,7 @@
 
 use super::coupled;
 use super::legs::{leg_mins, permute, LegMins};
+use super::memo;
 use crate::geometry::Point;
 use crate::world::{Rules, World};
 
@@ -195,8 +196,18 @@ pub enum Strength {
 /// The stronger of the pairwise bound ([`lower_bound`]) and the
 /// shared-read-point bound (`plan::coupled`, up to its
 /// [`coupled::MAX_SENSORS`] sensors). Both are
-/// proofs, so their maximum is one too.
+/// proofs, so their maximum is one too. Remembered per process
+/// (`plan::memo`): the same inputs again cost a look-up, and give
+/// [`strongest_uncached`]'s value.
 pub fn strongest(world: &World, start: Point, sensors: &[usize]) -> usize {
+    if sensors.is_empty() {
+        return 1;
+    }
+    memo::remembered(world, start, sensors, || strongest_uncached(world, start, sensors))
+}
+
+/// [`strongest`] computed afresh, without the memo.
+pub fn strongest_uncached(world: &World, start: Point, sensors: &[usize]) -> usize {
     if sensors.is_empty() {
         return 1;
     }
