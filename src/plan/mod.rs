@@ -29,6 +29,7 @@ pub mod fallback;
 pub mod graph;
 pub mod legs;
 pub mod memo;
+pub mod targeted;
 pub mod tour;
 
 use rand::SeedableRng;

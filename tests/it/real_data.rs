@@ -133,6 +133,41 @@ fn the_24_dd_mm_days_from_the_spec_start() {
     referee(&web, out.path(), start, &dates);
 }
 
+/// The strong bound on the 12 days DD=MM of 2020 from the batch's start
+/// never falls below the figures of issue 25 (mean 69.33), the memoised
+/// bound (`plan::memo`) is the computed one, and a day with the same
+/// sensors as another (2020-04-02 repeats 2020-01-01's set) gets the
+/// same bound from the memo as computed afresh.
+#[test]
+fn strong_bounds_of_the_12_days_hold_and_the_memo_gives_the_computed_ones() {
+    use aqmaps::plan::bound::{strongest, strongest_uncached};
+    let Some(web) = slow_suite_data() else { return };
+    let src = DirSource::new(&web).unwrap();
+    let start = Point::new(-3.188396, 55.944425);
+    let world = |d: NaiveDate| aqmaps::source::load_day(&src, d).expect("the day loads").world;
+    let expected = [69, 67, 66, 71, 68, 74, 69, 66, 69, 72, 72, 69];
+    for (m, &want) in (1..=12).zip(&expected) {
+        let date = NaiveDate::from_ymd_opt(2020, m, m).unwrap();
+        let w = world(date);
+        let all: Vec<usize> = (0..w.sensors().len()).collect();
+        let fresh = strongest_uncached(&w, start, &all);
+        assert!(fresh >= want, "{date}: strong bound {fresh}, was {want}");
+        assert_eq!(strongest(&w, start, &all), fresh, "{date}: memo");
+        assert_eq!(strongest(&w, start, &all), fresh, "{date}: memo, again");
+    }
+    let (first, again) = (
+        NaiveDate::from_ymd_opt(2020, 1, 1).unwrap(),
+        NaiveDate::from_ymd_opt(2020, 4, 2).unwrap(),
+    );
+    let (w1, w2) = (world(first), world(again));
+    let all: Vec<usize> = (0..w2.sensors().len()).collect();
+    let positions =
+        |w: &aqmaps::world::World| w.sensors().iter().map(|s| s.position).collect::<Vec<_>>();
+    assert_eq!(positions(&w1), positions(&w2), "the two days no longer share their sensors");
+    assert_eq!(strongest(&w2, start, &all), strongest_uncached(&w2, start, &all));
+    assert_eq!(strongest(&w2, start, &all), strongest(&w1, start, &all));
+}
+
 /// `--effort max` is never worse than default and pays off somewhere: on
 /// these days (from a 48-day probe) its extra searches found shorter
 /// flights. Each max flight passed the final check inside `job::run`.
