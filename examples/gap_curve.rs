@@ -9,8 +9,13 @@
 //! With threshold `T` a day runs Max's search when its default flight is at
 //! least `T` moves above the strong bound, and then flies Max's moves (Max
 //! never flies more than the default); its time is the default's planning
-//! and bound time plus Max's planning time. A threshold whose searched days
-//! are not all in `MAX.json` is reported as such, not guessed.
+//! and bound time plus Max's planning time. Days whose worlds are the same
+//! (the same start and sensor positions: the campus's 731 days have 92
+//! distinct sets, each recurring every 92 days) fly the same flights, the
+//! planner being deterministic, so a day missing from `MAX.json` takes the
+//! row of a day with the same world (read from ../shared/webserver); a
+//! threshold whose searched days have no such row is reported as such, not
+//! guessed.
 //!
 //! `--verify T DAY ...` (after the two files) plans those days with
 //! `plan_targeted` at threshold `T` and checks that each flies the moves
@@ -47,7 +52,27 @@ fn rows(path: &str) -> BTreeMap<String, Row> {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     assert!(args.len() >= 2, "usage: gap_curve DEFAULT.json MAX.json [T ...] [--verify T DAY ...]");
-    let (default, max) = (rows(&args[0]), rows(&args[1]));
+    let (default, mut max) = (rows(&args[0]), rows(&args[1]));
+    // Fill in the days of MAX.json's worlds (same start and sensors).
+    let src = DirSource::new(std::path::Path::new("../shared/webserver")).expect("shared data");
+    let world_key = |key: &str| -> Vec<u64> {
+        let date = NaiveDate::parse_from_str(&key[..10], "%Y-%m-%d").expect("a date");
+        let w = load_day(&src, date).expect("day loads").world;
+        let mut k: Vec<u64> = key[11..].bytes().map(u64::from).collect();
+        k.extend(w.sensors().iter().flat_map(|s| [s.position.x.to_bits(), s.position.y.to_bits()]));
+        k
+    };
+    let known: BTreeMap<Vec<u64>, Row> = max.iter().map(|(k, r)| (world_key(k), *r)).collect();
+    let mut filled = 0;
+    for key in default.keys() {
+        if !max.contains_key(key) {
+            if let Some(r) = known.get(&world_key(key)) {
+                max.insert(key.clone(), *r);
+                filled += 1;
+            }
+        }
+    }
+    println!("Max rows: {} run, {filled} more days with the same worlds", known.len());
     let split = args.iter().position(|a| a == "--verify").unwrap_or(args.len());
     let mut thresholds: Vec<usize> = args[2..split].iter().filter_map(|a| a.parse().ok()).collect();
     if thresholds.is_empty() {
@@ -95,7 +120,6 @@ fn main() {
     }
     if split < args.len() {
         let t: usize = args[split + 1].parse().expect("a threshold");
-        let src = DirSource::new(std::path::Path::new("../shared/webserver")).expect("shared data");
         for day in &args[split + 2..] {
             let date = NaiveDate::parse_from_str(day, "%Y-%m-%d").expect("YYYY-MM-DD");
             let key =
