@@ -13,6 +13,7 @@
 //! the shards back. See ARCHITECTURE.md for the map of the code.
 #![warn(missing_docs)]
 
+pub mod archive;
 pub mod check;
 pub mod cli;
 pub mod crew;

@@ -84,6 +84,23 @@ fn out_dir(out: &std::path::Path, start: Point, many: bool) -> PathBuf {
 /// the batch enumerates them. Returns the summary and how many pairs were
 /// taken from disk (`cfg.resume`).
 pub fn run(source: &dyn DataSource, cfg: &BatchConfig) -> Result<(Summary, usize), Error> {
+    run_with_archive(source, cfg, None)
+}
+
+/// [`run`], adding every planned and written flight to the readings
+/// archive at `archive` as it goes (`batch --archive`; a resumed flight
+/// is added too, so a rerun completes the archive). Only with `cfg.out`
+/// and one start; a flight that cannot be archived is a failed row.
+pub fn run_with_archive(
+    source: &dyn DataSource,
+    cfg: &BatchConfig,
+    archive: Option<&std::path::Path>,
+) -> Result<(Summary, usize), Error> {
+    if archive.is_some() && (cfg.out.is_none() || cfg.starts.len() > 1) {
+        return Err(Error::Usage(
+            "--archive needs --out and one start (the archive holds one flight a day)".into(),
+        ));
+    }
     if cfg.starts.is_empty() {
         return Err(Error::Usage("no start positions given".into()));
     }
@@ -142,10 +159,14 @@ pub fn run(source: &dyn DataSource, cfg: &BatchConfig) -> Result<(Summary, usize
                 let row = match done {
                     Some(outcome) => {
                         resumed.fetch_add(1, Ordering::SeqCst);
-                        row_of(&outcome, cfg.speed)
+                        let mut row = row_of(&outcome, cfg.speed);
+                        archive_flight(archive, &outcome, &mut row);
+                        row
                     }
                     None => {
-                        let row = flight_row(source, job, out, cfg.export, cfg.speed, cfg.render);
+                        let row = flight_row(
+                            source, job, out, cfg.export, cfg.speed, cfg.render, archive,
+                        );
                         planned.fetch_add(1, Ordering::SeqCst);
                         row
                     }
@@ -219,6 +240,23 @@ fn row_of(outcome: &job::Outcome, speed: f64) -> Row {
     row
 }
 
+/// Adds a written flight to the archive, if there is one; a failure fails
+/// the row.
+fn archive_flight(archive: Option<&std::path::Path>, outcome: &job::Outcome, row: &mut Row) {
+    let Some(path) = archive else { return };
+    let added = crate::archive::add_flight(
+        path,
+        outcome.job.date,
+        &outcome.world,
+        &outcome.flightpath,
+        &outcome.readings,
+    );
+    if let Err(e) = added {
+        row.failure = Some(e.to_string());
+        row.legal = false;
+    }
+}
+
 fn flight_row(
     source: &dyn DataSource,
     job: Job,
@@ -226,6 +264,7 @@ fn flight_row(
     export: Option<crate::export::Format>,
     speed: f64,
     render: bool,
+    archive: Option<&std::path::Path>,
 ) -> Row {
     let outcome = match job::run(source, job) {
         Ok(outcome) => outcome,
@@ -241,7 +280,55 @@ fn flight_row(
         } else if let Err(e) = render.then(|| job::write_map(&dir, &outcome)).transpose() {
             row.failure = Some(e.to_string());
             row.legal = false;
+        } else {
+            archive_flight(archive, &outcome, &mut row);
         }
     }
     row
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flights_are_archived_as_they_are_written() {
+        let tmp = tempfile::tempdir().unwrap();
+        let from = NaiveDate::from_ymd_opt(2020, 4, 1).unwrap();
+        let cfg = BatchConfig {
+            dates: dates(from, NaiveDate::from_ymd_opt(2020, 4, 4).unwrap()),
+            starts: vec![Point::new(-3.188396, 55.944425)],
+            seed: 1,
+            effort: Effort::Fast,
+            bound: crate::plan::bound::Strength::Pairwise,
+            jobs: 2,
+            out: Some(tmp.path().join("out")),
+            progress: false,
+            export: None,
+            speed: 5.0,
+            render: false,
+            shard: None,
+            resume: false,
+            stop_after: None,
+        };
+        let archive = tmp.path().join("a.gpkg");
+        let src = crate::source::SampleSource::new();
+        let (summary, _) = run_with_archive(&src, &cfg, Some(&archive)).unwrap();
+        assert!(summary.all_good());
+        // The same as adding the written directory afterwards.
+        let inputs = [crate::archive::classify(&tmp.path().join("out")).unwrap()];
+        let ctx = crate::archive::Context { source: Some(&src), ..Default::default() };
+        let days = crate::archive::ingest::load(&inputs, &ctx).unwrap();
+        let after = tmp.path().join("after.gpkg");
+        crate::archive::add(&after, &days, &Default::default()).unwrap();
+        let dump = |p: &std::path::Path| {
+            crate::archive::verify::dump(&crate::archive::Archive::open_read(p).unwrap()).unwrap()
+        };
+        assert_eq!(dump(&archive), dump(&after));
+        assert_eq!(days.len(), 4);
+        // Two starts cannot share one archive.
+        let two = BatchConfig { starts: vec![cfg.starts[0], Point::new(-3.1878, 55.9444)], ..cfg };
+        let e = run_with_archive(&src, &two, Some(&archive)).unwrap_err();
+        assert!(e.to_string().contains("one start"), "{e}");
+    }
 }
