@@ -36,6 +36,9 @@ pub(super) struct BatchArgs {
     /// A file with one start LAT,LON per line (# starts a comment).
     #[arg(long, value_name = "FILE")]
     starts: Option<PathBuf>,
+    /// Add every flight to this readings archive (a GeoPackage) as it is written; with --shard K/N, to FILE-K-of-N.gpkg.
+    #[arg(long, value_name = "FILE", requires = "out", conflicts_with = "worlds")]
+    archive: Option<PathBuf>,
     /// Instead of days: a file listing world files (FLEET.md), one per line (# comments; relative paths are relative to the list), each planned as a fleet day into OUT/<world-name>/ (needs --out).
     #[arg(long, value_name = "LIST", requires = "out", conflicts_with_all = ["from", "to", "dates", "start", "starts", "server", "data", "sample", "export", "render"])]
     worlds: Option<PathBuf>,
@@ -144,7 +147,11 @@ pub(super) fn run(a: BatchArgs) -> Result<ExitCode, Error> {
         resume: a.resume,
         stop_after: stop_after(),
     };
-    let (summary, resumed) = batch::run(src.as_ref(), &cfg)?;
+    let archive_file = a
+        .archive
+        .as_deref()
+        .map(|f| super::archive::batch_archive(f, shard.map(|s| (s.index, s.count))));
+    let (summary, resumed) = batch::run_with_archive(src.as_ref(), &cfg, archive_file.as_deref())?;
     if a.resume {
         eprintln!("resumed {resumed} of {} flights from {}", summary.flights, out_name(&a.out));
     }

@@ -20,6 +20,9 @@ pub(super) struct FleetArgs {
     /// The plan directory to write (sortie-K.txt, readings.geojson, plan.json); created, or replaced if it holds an earlier plan.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Also add the day to this readings archive (a GeoPackage) once the plan directory is written; the world needs a date.
+    #[arg(long, value_name = "FILE")]
+    archive: Option<PathBuf>,
     /// Planning effort: more effort, fewer moves.
     #[arg(long, value_enum, default_value = "default")]
     effort: EffortArg,
@@ -59,6 +62,11 @@ pub(super) struct CrewCmdArgs {
 
 pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
     let world = crate::source::load_world_file(&a.world)?;
+    let archive_date = a
+        .archive
+        .as_ref()
+        .map(|_| super::archive::fleet_archive_date(&world, &a.world))
+        .transpose()?;
     let cfg = crate::fleet::FleetConfig { seed: a.seed, effort: effort(a.effort) };
     let bar = progress::bar(0, "sorties planned", std::io::stderr().is_terminal());
     let progress = |done: usize, total: usize| {
@@ -79,6 +87,9 @@ pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
     let outcome = pool.install(|| crate::run::day::run_with(&world, &cfg, &outputs, &progress))?;
     bar.finish_and_clear();
     crate::run::files::write_plan_dir(&a.out, &outcome.files)?;
+    if let (Some(file), Some(date)) = (&a.archive, archive_date) {
+        super::archive::add_fleet_day(file, date, &world, &a.world, &outcome.plan, &outcome.files)?;
+    }
     let wall = t.elapsed().as_secs_f64();
     let plan = &outcome.plan;
     let sensors = world.sensors();

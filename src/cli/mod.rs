@@ -13,6 +13,7 @@
 //! used. A body lowers its arguments into the library's plain config types,
 //! runs the work (in `run` and below) and prints the outcome.
 
+mod archive;
 mod args;
 mod batch;
 mod check;
@@ -65,6 +66,8 @@ enum Command {
     Fleet(fleet::FleetArgs),
     /// Write the crew sheet (crew.md) of a fleet plan directory: sorties per depot in take-off order, drones' timelines, batteries to replace.
     Crew(fleet::CrewCmdArgs),
+    /// The readings archive: every day's readings in one GeoPackage file; add, check, coverage, export, plot, view.
+    Archive(archive::ArchiveArgs),
 }
 
 /// Entry point: parses `args` (including the program name) and runs.
@@ -114,5 +117,6 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         Command::World(a) => world::run(a),
         Command::Fleet(a) => fleet::run(a),
         Command::Crew(a) => fleet::crew(a),
+        Command::Archive(a) => archive::run(a),
     }
 }

@@ -1,5 +1,6 @@
 mod adversarial;
 mod architecture;
+mod archive;
 mod check;
 mod cli;
 mod day;

@@ -103,6 +103,7 @@ fn every_real_day_from_the_markers_start_is_legal_complete_and_returned() {
     // a flight; `aqmaps batch` checks it on all 731 days, see the README).
     let moves = fly_all(&web, &dates, start, out.path(), Strength::Pairwise);
     referee(&web, out.path(), start, &dates);
+    crate::archive::archive_real_flights(&web, out.path(), dates.len());
     let mean = moves.iter().sum::<usize>() as f64 / moves.len() as f64;
     let max = *moves.iter().max().unwrap();
     eprintln!("731 days: mean {mean:.2} moves, max {max}");
