@@ -15,6 +15,7 @@
 
 pub mod archive;
 pub mod check;
+pub mod city;
 pub mod cli;
 pub mod crew;
 pub mod dayplan;

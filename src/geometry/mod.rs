@@ -16,6 +16,7 @@ mod area;
 mod heading;
 mod plane;
 mod polygon;
+mod projection;
 
 pub use area::Area;
 pub use heading::Heading;
@@ -24,6 +25,7 @@ pub use plane::{
     Rect,
 };
 pub use polygon::{ring_area2, Polygon, PolygonError};
+pub use projection::Projection;
 
 #[cfg(test)]
 mod tests;

@@ -8,9 +8,13 @@
 //! file instead ([`load_world_file`], format in `worldfile`). This module
 //! does not plan or write anything.
 
+pub mod citybuild;
+pub mod citylists;
 mod dir;
+pub mod ed269;
 mod http;
 mod layout;
+pub mod osm;
 pub mod sample;
 pub mod text;
 mod wire;
@@ -24,7 +28,7 @@ pub use layout::{
 };
 pub use sample::SampleSource;
 pub use text::{parse_date, parse_start, parse_starts_file};
-pub use worldfile::{campus_world, parse_world, world_to_geojson};
+pub use worldfile::{campus_world, parse_world, world_to_geojson, world_to_geojson_with, Extras};
 
 use chrono::NaiveDate;
 

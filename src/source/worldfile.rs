@@ -384,6 +384,24 @@ fn world_from_value(value: &Value, rules: Rules) -> Result<World, Bad> {
 /// `"aqmaps"` member (their decimals as the world holds them). A campus
 /// day's rectangle becomes a five-position ring.
 pub fn world_to_geojson(world: &World) -> String {
+    world_to_geojson_with(world, &Extras::default())
+}
+
+/// What a world file may carry beyond the world itself (FLEET.md allows
+/// foreign members on the collection and extra properties on features).
+#[derive(Clone, Debug, Default)]
+pub struct Extras {
+    /// Members of the FeatureCollection after `"aqmaps"` (for example
+    /// `"attribution"`), in order.
+    pub members: Vec<(String, Value)>,
+    /// Extra properties of each zone feature, by zone index.
+    pub zones: Vec<Map<String, Value>>,
+    /// Extra properties of each sensor feature, by sensor index.
+    pub sensors: Vec<Map<String, Value>>,
+}
+
+/// [`world_to_geojson`] with extra members and properties.
+pub fn world_to_geojson_with(world: &World, extras: &Extras) -> String {
     let pt = |p: Point| json!([p.x, p.y]);
     let closed = |ring: &[Point]| {
         let mut v: Vec<Value> = ring.iter().map(|&p| pt(p)).collect();
@@ -416,22 +434,36 @@ pub fn world_to_geojson(world: &World) -> String {
             }));
             k += n;
         } else {
+            let mut props = Map::new();
+            props.insert("kind".into(), json!("no-fly"));
+            props.insert("name".into(), json!(zones[k].name));
+            if let Some(extra) = extras.zones.get(k) {
+                props.extend(extra.clone());
+            }
             features.push(json!({
                 "type": "Feature",
-                "properties": {"kind": "no-fly", "name": zones[k].name},
+                "properties": props,
                 "geometry": {"type": "Polygon", "coordinates": rings(&zones[k])},
             }));
             k += 1;
         }
     }
-    for s in world.sensors() {
+    for (i, s) in world.sensors().iter().enumerate() {
         let reading = match &s.reading {
             Reading::Value(v) => v.to_string(),
             Reading::Missing(t) => t.clone(),
         };
+        let mut props = Map::new();
+        props.insert("kind".into(), json!("sensor"));
+        props.insert("location".into(), json!(s.location));
+        props.insert("battery".into(), json!(s.battery));
+        props.insert("reading".into(), json!(reading));
+        if let Some(extra) = extras.sensors.get(i) {
+            props.extend(extra.clone());
+        }
         features.push(json!({
             "type": "Feature",
-            "properties": {"kind": "sensor", "location": s.location, "battery": s.battery, "reading": reading},
+            "properties": props,
             "geometry": {"type": "Point", "coordinates": pt(s.position)},
         }));
     }
@@ -469,6 +501,12 @@ pub fn world_to_geojson(world: &World) -> String {
     // One feature per line: readable, diffable, and small.
     let mut out = String::from("{\"type\":\"FeatureCollection\",\"aqmaps\":");
     out.push_str(&top["aqmaps"].to_string());
+    for (key, value) in &extras.members {
+        out.push(',');
+        out.push_str(&Value::String(key.clone()).to_string());
+        out.push(':');
+        out.push_str(&value.to_string());
+    }
     out.push_str(",\"features\":[\n");
     let feats = top["features"].as_array().expect("built above");
     for (i, f) in feats.iter().enumerate() {
