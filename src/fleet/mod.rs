@@ -111,6 +111,14 @@ pub struct Sortie {
     pub depot: usize,
     /// The flight, legal in the world by construction.
     pub flight: Flight,
+    /// What the router estimated this sortie's sensors would take, in
+    /// moves (its cost model, `costs`), against which the flight's moves
+    /// tell how good the estimates were; `None` when no depot reaches the
+    /// sensor by the estimates.
+    pub estimate: Option<f64>,
+    /// Flown alone, with the full single-flight planner, because no route
+    /// kept its sensor (or no depot reaches it by the estimates).
+    pub alone: bool,
 }
 
 /// Figures about how a plan was made, for reports and benchmarks.
@@ -601,7 +609,8 @@ pub fn plan_fleet_with(
     let mut sorties: Vec<Sortie> = (0..solver.slots())
         .filter_map(|k| {
             let f = flown.get(k).cloned().flatten()?;
-            Some(Sortie { depot: solver.route_at(k).depot, flight: f })
+            let estimate = Some(solver.cost_at(k));
+            Some(Sortie { depot: solver.route_at(k).depot, flight: f, estimate, alone: false })
         })
         .collect();
 
@@ -614,7 +623,11 @@ pub fn plan_fleet_with(
         loners.par_iter().map(|&i| (i, fly_alone(world, i, &flight_cfg))).collect();
     for (i, s) in loner_sorties {
         match s {
-            Some(s) => sorties.push(s),
+            Some(mut s) => {
+                let (o, b) = (costs.out(s.depot, i), costs.ret(i, s.depot));
+                s.estimate = (o + b).is_finite().then_some(o + b);
+                sorties.push(s)
+            }
             None => unreachable.push((
                 i,
                 provably_unreachable(world, i).unwrap_or_else(|| {
@@ -655,10 +668,17 @@ fn fly_alone(world: &World, i: usize, cfg: &PlanConfig) -> Option<Sortie> {
         let clip = Rect::around([depot, p])?.expanded(world.rules().max_reach() / 2.0);
         let clip = (!clip.covers(&world.area().bbox())).then_some(clip);
         let sub = world.restricted(&[i], clip);
-        let Ok(planned) = plan::plan(&sub, depot, cfg) else { continue };
-        if planned.flight.was_read(0) && planned.flight.returned() {
-            if let Ok(f) = rebuild(world, depot, &planned.flight, &[i]) {
-                return Some(Sortie { depot: k, flight: f });
+        // The order search first (as a route is flown); the full planner,
+        // breadth-first fallback included, only where it fails.
+        let flight = match plan::plan_complete(&sub, depot, cfg) {
+            Ok(Some(f)) => Some(f),
+            Ok(None) => plan::plan(&sub, depot, cfg).ok().map(|p| p.flight),
+            Err(_) => None,
+        };
+        let Some(flight) = flight else { continue };
+        if flight.was_read(0) && flight.returned() {
+            if let Ok(f) = rebuild(world, depot, &flight, &[i]) {
+                return Some(Sortie { depot: k, flight: f, estimate: None, alone: true });
             }
         }
     }

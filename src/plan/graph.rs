@@ -79,6 +79,10 @@ struct Grid {
     vis_nx: usize,
     vis_ny: usize,
     sparse: std::cell::RefCell<rustc_hash::FxHashMap<(u32, u32, u32), bool>>,
+    /// Fine cells that do not see a target: per (cell, target), the entry
+    /// of the target's `via` list that the cell's centre sees and that is
+    /// shortest through (`u32::MAX`: none is seen).
+    via_seen: std::cell::RefCell<rustc_hash::FxHashMap<(u32, u32, u32), u32>>,
 }
 
 const FREE_CELL: f64 = 1e-4;
@@ -159,6 +163,7 @@ impl Grid {
             vis_nx,
             vis_ny,
             sparse: Default::default(),
+            via_seen: Default::default(),
         }
     }
 
@@ -175,6 +180,7 @@ impl Grid {
             vis_nx: 0,
             vis_ny: 0,
             sparse: Default::default(),
+            via_seen: Default::default(),
         }
     }
 
@@ -232,6 +238,7 @@ pub fn clear_in(
         Kind::Planning => {
             !world.segment_touches_zone(a, b)
                 && area.is_none_or(|p| !p.boundary_meets_segment(a, b))
+                && !narrow_passage(world, a, b)
         }
         Kind::Bound => {
             let zones = world.zones();
@@ -239,6 +246,166 @@ pub fn clear_in(
         }
     }
 }
+
+/// Is the clear segment `a → b` a way through a passage that moves of the
+/// rules' headings cannot fly? Real city blocks leave slits between them
+/// (footprints grown and merged, a few metres apart) that a straight line
+/// passes but a drone turning in 10° steps does not. Along a passage `δ`
+/// off the nearest heading, zig-zagging between the two nearest headings
+/// needs room for a whole move's sideways step, `L·sin(10° − δ)`, and
+/// flying the nearest heading alone drifts `tan δ` sideways per unit of
+/// length. So the segment is refused where the free width across it (to
+/// the nearest zone on each side, sampled along it) is below
+/// `L·sin(10° − δ)` with a fifth to spare, and either that room is below
+/// [`NARROW_FLOOR`] or the drift along the whole narrow stretch of the
+/// passage (followed beyond the segment's ends, up to [`NARROW_REACH`]
+/// moves: a way through a slit is often several short edges) is at least
+/// half the room. A passage at least
+/// `1.2·L·sin 10°` wide, or with a wall on one side only, is never
+/// refused (the campus has none narrower), so this only takes ways out of
+/// the estimates that a flight cannot use; it decides no legality.
+pub(crate) fn narrow_passage(world: &World, a: Point, b: Point) -> bool {
+    let rules = world.rules();
+    let l = rules.move_length();
+    let wide = l * 10f64.to_radians().sin() * NARROW_MARGIN;
+    let len = a.dist(b);
+    if len == 0.0 || world.zones().is_empty() {
+        return false;
+    }
+    let (ux, uy) = ((b.x - a.x) / len, (b.y - a.y) / len);
+    // Signed offset to the left of the line and position along it.
+    let side = |p: Point| -uy * (p.x - a.x) + ux * (p.y - a.y);
+    let along = |p: Point| ux * (p.x - a.x) + uy * (p.y - a.y);
+    let ext = NARROW_REACH * l;
+    let reach = ext + wide;
+    let lo = Point::new(a.x.min(b.x) - reach, a.y.min(b.y) - reach);
+    let hi = Point::new(a.x.max(b.x) + reach, a.y.max(b.y) + reach);
+    // The zone edges near the line, split by side; and whether
+    // some lie within `wide` of the segment itself on each side.
+    let mut left: Vec<(Point, Point)> = Vec::new();
+    let mut right: Vec<(Point, Point)> = Vec::new();
+    let (mut left_core, mut right_core) = (false, false);
+    let zones = world.zones();
+    for k in world.zones_near(lo, hi) {
+        for (p, q) in zones[k].polygon.edges() {
+            if p.x.max(q.x) < lo.x
+                || p.x.min(q.x) > hi.x
+                || p.y.max(q.y) < lo.y
+                || p.y.min(q.y) > hi.y
+            {
+                continue;
+            }
+            // An edge across the line (beyond the segment's ends, as the
+            // segment is clear) is a wall ahead, not beside: no passage.
+            let (sp, sq) = (side(p), side(q));
+            let parts = if sp >= 0.0 && sq >= 0.0 {
+                [Some((p, q)), None]
+            } else if sp <= 0.0 && sq <= 0.0 {
+                [None, Some((p, q))]
+            } else {
+                continue;
+            };
+            for (k, part) in parts.into_iter().enumerate() {
+                let Some((p, q)) = part else { continue };
+                let (ap, aq) = (along(p), along(q));
+                let lateral = side(p).abs().min(side(q).abs());
+                let close = |from: f64, to: f64| ap.max(aq) >= from && ap.min(aq) <= to;
+                if !(close(-reach, len + reach) && lateral < wide) {
+                    continue;
+                }
+                let core = close(-wide, len + wide);
+                if k == 0 {
+                    left.push((p, q));
+                    left_core |= core;
+                } else {
+                    right.push((p, q));
+                    right_core |= core;
+                }
+            }
+        }
+    }
+    if !left_core || !right_core {
+        return false;
+    }
+    // The heading nearest the segment's direction, and the drift of flying it.
+    let angle = uy.atan2(ux).to_degrees().rem_euclid(10.0);
+    let delta = angle.min(10.0 - angle).to_radians();
+    let need = l * (10f64.to_radians() - delta).sin();
+    let step = need / 4.0;
+    let width_at = |t: f64| {
+        let x = Point::new(a.x + t * ux, a.y + t * uy);
+        let dl =
+            left.iter().map(|&(p, q)| point_segment_dist(x, p, q)).fold(f64::INFINITY, f64::min);
+        let dr =
+            right.iter().map(|&(p, q)| point_segment_dist(x, p, q)).fold(f64::INFINITY, f64::min);
+        (dl + dr, x)
+    };
+    let narrow = |w: f64| w < need * NARROW_MARGIN;
+    // Every narrow stretch of the segment, followed both ways along the line
+    // while it stays narrow and free.
+    let samples = (len / step).ceil().max(1.0) as usize;
+    let mut i = 0;
+    while i <= samples {
+        let t = len * i as f64 / samples as f64;
+        let (w, _) = width_at(t);
+        if !narrow(w) {
+            i += 1;
+            continue;
+        }
+        let mut narrowest = w;
+        let mut capped = false;
+        // Backwards from this sample, then forwards to the stretch's end.
+        let mut back = t;
+        loop {
+            let s = back - step;
+            if s < -ext {
+                capped = true;
+                break;
+            }
+            let (w, x) = width_at(s);
+            if !narrow(w) || !world.position_is_free(x) {
+                break;
+            }
+            narrowest = narrowest.min(w);
+            back = s;
+        }
+        let mut fwd = t;
+        loop {
+            let s = fwd + step;
+            if s > len + ext {
+                capped = true;
+                break;
+            }
+            let (w, x) = width_at(s);
+            if !narrow(w) || !world.position_is_free(x) {
+                break;
+            }
+            narrowest = narrowest.min(w);
+            fwd = s;
+        }
+        let room = narrowest / NARROW_MARGIN;
+        let drift = (fwd - back) * delta.tan();
+        if room < need && (capped || drift >= room / 2.0 || room < NARROW_FLOOR * l) {
+            return true;
+        }
+        // Go on past this stretch.
+        i = ((fwd / len * samples as f64).floor() as usize).max(i) + 1;
+    }
+    false
+}
+
+/// See [`narrow_passage`]: the share of room a passage must have beyond the
+/// exact zig-zag, for a beam to fly it.
+const NARROW_MARGIN: f64 = 1.2;
+
+/// See [`narrow_passage`]: passages with less room than this, in moves,
+/// are refused whatever their direction (a beam merges positions in cells
+/// of a fifteenth of a move, so it cannot be trusted to thread them).
+const NARROW_FLOOR: f64 = 0.1;
+
+/// See [`narrow_passage`]: how far beyond a segment's ends, in moves, a
+/// narrow stretch is followed.
+const NARROW_REACH: f64 = 6.0;
 
 /// How deep inside a zone a point must be for the bound graph to call a
 /// segment through it blocked, relative to the size of the coordinates
@@ -383,6 +550,166 @@ pub(crate) fn anchor_outside(world: &World, t: Point, inflate: f64) -> Option<Po
     free.then_some(q)
 }
 
+/// Worlds with more zones than this (city blocks, not the campus's four
+/// buildings, whose flights were tuned with the unchecked estimate) check
+/// that a position sees the corner its estimate goes through
+/// ([`Geodesic::to_target`]).
+const CHECKED_VIA_ZONES: usize = 16;
+
+/// Planning graphs with more corners than this (real city blocks, not a
+/// campus) join each corner only to those within [`SPARSE_RADIUS_MOVES`]
+/// and search from each target ([`sparse_fields`]); smaller ones join all
+/// pairs and close them with Floyd–Warshall, as they always have.
+const DENSE_CORNERS: usize = 200;
+
+/// See [`DENSE_CORNERS`]: in a city a shortest way bends every few
+/// buildings, so hops of at most this many moves lose nothing an estimate
+/// needs (the fleet's corner graph uses the same radius), and the graph is
+/// built in time near-linear in the corners instead of cubic.
+const SPARSE_RADIUS_MOVES: f64 = 12.0;
+
+/// `tv[t * nv + v]`: the shortest way from target `t` to corner `v` over
+/// corners that see each other (all pairs, Floyd–Warshall).
+fn dense_fields(
+    verts: &[Point],
+    targets: &[Point],
+    extra: &[f64],
+    sees: &[Vec<bool>],
+    clear: &impl Fn(Point, Point) -> bool,
+) -> Vec<f64> {
+    let nv = verts.len();
+    let mut vv = vec![f64::INFINITY; nv * nv];
+    for i in 0..nv {
+        vv[i * nv + i] = 0.0;
+        for j in (i + 1)..nv {
+            if clear(verts[i], verts[j]) {
+                let d = verts[i].dist(verts[j]);
+                vv[i * nv + j] = d;
+                vv[j * nv + i] = d;
+            }
+        }
+    }
+    for k in 0..nv {
+        for i in 0..nv {
+            let ik = vv[i * nv + k];
+            if ik.is_infinite() {
+                continue;
+            }
+            for j in 0..nv {
+                let c = ik + vv[k * nv + j];
+                if c < vv[i * nv + j] {
+                    vv[i * nv + j] = c;
+                }
+            }
+        }
+    }
+    let nt = targets.len();
+    let mut tv = vec![f64::INFINITY; nt * nv];
+    for t in 0..nt {
+        for u in 0..nv {
+            if !sees[t][u] {
+                continue;
+            }
+            let du = extra[t] + targets[t].dist(verts[u]);
+            for v in 0..nv {
+                let c = du + vv[u * nv + v];
+                if c < tv[t * nv + v] {
+                    tv[t * nv + v] = c;
+                }
+            }
+        }
+    }
+    tv
+}
+
+/// [`dense_fields`] over the corners within `radius` of each other only,
+/// by one Dijkstra search per target.
+fn sparse_fields(
+    verts: &[Point],
+    targets: &[Point],
+    extra: &[f64],
+    sees: &[Vec<bool>],
+    radius: f64,
+    clear: &impl Fn(Point, Point) -> bool,
+) -> Vec<f64> {
+    use std::cmp::Reverse;
+    let nv = verts.len();
+    // Buckets of side `radius`: a corner's neighbours are in the 3 × 3
+    // buckets around its own.
+    let key = |p: Point| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64);
+    let mut buckets: rustc_hash::FxHashMap<(i64, i64), Vec<u32>> = Default::default();
+    for (i, &v) in verts.iter().enumerate() {
+        buckets.entry(key(v)).or_default().push(i as u32);
+    }
+    let mut adj: Vec<Vec<(u32, f64)>> = vec![Vec::new(); nv];
+    for i in 0..nv {
+        let (bx, by) = key(verts[i]);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                let Some(list) = buckets.get(&(bx + dx, by + dy)) else { continue };
+                for &j in list {
+                    let j = j as usize;
+                    if j <= i {
+                        continue;
+                    }
+                    let d = verts[i].dist(verts[j]);
+                    if d <= radius && clear(verts[i], verts[j]) {
+                        adj[i].push((j as u32, d));
+                        adj[j].push((i as u32, d));
+                    }
+                }
+            }
+        }
+    }
+    let nt = targets.len();
+    let mut tv = vec![f64::INFINITY; nt * nv];
+    let mut heap = std::collections::BinaryHeap::new();
+    for t in 0..nt {
+        let row = &mut tv[t * nv..(t + 1) * nv];
+        for u in 0..nv {
+            if sees[t][u] {
+                let d = extra[t] + targets[t].dist(verts[u]);
+                if d < row[u] {
+                    row[u] = d;
+                    heap.push((Reverse(OrdF64(d)), u as u32));
+                }
+            }
+        }
+        while let Some((Reverse(OrdF64(d)), u)) = heap.pop() {
+            let u = u as usize;
+            if d > row[u] {
+                continue;
+            }
+            for &(v, len) in &adj[u] {
+                let nd = d + len;
+                if nd < row[v as usize] {
+                    row[v as usize] = nd;
+                    heap.push((Reverse(OrdF64(nd)), v));
+                }
+            }
+        }
+    }
+    tv
+}
+
+/// A total order on distances for the search heap.
+#[derive(Clone, Copy, PartialEq)]
+struct OrdF64(f64);
+
+impl Eq for OrdF64 {}
+
+impl PartialOrd for OrdF64 {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for OrdF64 {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
 impl Geodesic {
     /// Builds the graph for `targets` under `kind`.
     ///
@@ -422,50 +749,16 @@ impl Geodesic {
             }
         };
         let nv = verts.len();
-        let mut vv = vec![f64::INFINITY; nv * nv];
-        for i in 0..nv {
-            vv[i * nv + i] = 0.0;
-            for j in (i + 1)..nv {
-                if clear(verts[i], verts[j]) {
-                    let d = verts[i].dist(verts[j]);
-                    vv[i * nv + j] = d;
-                    vv[j * nv + i] = d;
-                }
-            }
-        }
-        for k in 0..nv {
-            for i in 0..nv {
-                let ik = vv[i * nv + k];
-                if ik.is_infinite() {
-                    continue;
-                }
-                for j in 0..nv {
-                    let c = ik + vv[k * nv + j];
-                    if c < vv[i * nv + j] {
-                        vv[i * nv + j] = c;
-                    }
-                }
-            }
-        }
         let nt = targets.len();
         // Which corners each target sees directly.
         let sees: Vec<Vec<bool>> =
             targets.iter().map(|&t| verts.iter().map(|&v| clear(t, v)).collect()).collect();
-        let mut tv = vec![f64::INFINITY; nt * nv];
-        for t in 0..nt {
-            for u in 0..nv {
-                if !sees[t][u] {
-                    continue;
-                }
-                let du = extra[t] + targets[t].dist(verts[u]);
-                for v in 0..nv {
-                    let c = du + vv[u * nv + v];
-                    if c < tv[t * nv + v] {
-                        tv[t * nv + v] = c;
-                    }
-                }
-            }
-        }
+        let tv = if kind == Kind::Planning && nv > DENSE_CORNERS {
+            let radius = SPARSE_RADIUS_MOVES * world.rules().move_length();
+            sparse_fields(&verts, targets, &extra, &sees, radius, &clear)
+        } else {
+            dense_fields(&verts, targets, &extra, &sees, &clear)
+        };
         let mut tt = vec![f64::INFINITY; nt * nt];
         for a in 0..nt {
             tt[a * nt + a] = 0.0;
@@ -576,6 +869,45 @@ impl Geodesic {
         }
     }
 
+    /// The way to target `t` from `p` over the corner that the centre of
+    /// `p`'s fine cell sees and that gives the shortest way (cached per
+    /// cell): `None` outside the grid or when the centre sees no corner
+    /// with a way to `t`. Without the visibility test, a position beside a
+    /// wall looks as close as a corner just behind the wall, and a beam
+    /// gathers there (real city blocks: a drone in a square hovering at a
+    /// slit it cannot pass, because the corner beyond the slit is near).
+    fn via_seen_from(&self, world: &World, p: Point, t: usize) -> Option<f64> {
+        let g = &self.grid;
+        let (i, j) = g.cell(p, g.vis_cell, g.vis_nx, g.vis_ny)?;
+        let key = (i as u32, j as u32, t as u32);
+        let cached = g.via_seen.borrow().get(&key).copied();
+        let k = match cached {
+            Some(k) => k,
+            None => {
+                let centre = Point::new(
+                    g.area.min_x + (i as f64 + 0.5) * g.vis_cell,
+                    g.area.min_y + (j as f64 + 0.5) * g.vis_cell,
+                );
+                let mut best = (f64::INFINITY, u32::MAX);
+                for (k, &(d, v)) in self.via[t].iter().enumerate() {
+                    if d >= best.0 {
+                        break;
+                    }
+                    let through = centre.dist(v) + d;
+                    if through < best.0
+                        && clear_in(self.kind, world, self.area.as_deref(), centre, v)
+                    {
+                        best = (through, k as u32);
+                    }
+                }
+                g.via_seen.borrow_mut().insert(key, best.1);
+                best.1
+            }
+        };
+        let &(d, v) = self.via[t].get(k as usize)?;
+        Some(p.dist(v) + d)
+    }
+
     /// Distance between targets `a` and `b` (infinite if disconnected).
     pub fn between(&self, a: usize, b: usize) -> f64 {
         self.tt[a * self.targets.len() + b]
@@ -594,6 +926,11 @@ impl Geodesic {
         };
         if visible {
             return p.dist(target) + self.extra[t];
+        }
+        if self.kind == Kind::Planning && world.zones().len() > CHECKED_VIA_ZONES {
+            if let Some(d) = self.via_seen_from(world, p, t) {
+                return d;
+            }
         }
         // The minimum over all corners; corners farther from the target
         // than the best so far cannot win (p.dist(v) ≥ 0).
@@ -730,6 +1067,49 @@ mod tests {
         // the straight distance, as the read disk is not clear).
         let b = Geodesic::new(Kind::Bound, &world(&zones), &t);
         assert!(b.between(0, 1).is_infinite());
+    }
+
+    /// Two blocks with a slit of `gap` between them along direction
+    /// `angle` (degrees), and the segment through the slit's middle.
+    fn slit(gap: f64, angle: f64) -> (World, Point, Point) {
+        let (ux, uy) = (angle.to_radians().cos(), angle.to_radians().sin());
+        let (nx, ny) = (-uy, ux);
+        let block = |side: f64| {
+            // A 0.002 × 0.001 block beside the slit's axis.
+            let off = |along: f64, across: f64| {
+                Point::new(along * ux + across * nx, along * uy + across * ny)
+            };
+            let (near, far) = (side * gap / 2.0, side * (gap / 2.0 + 0.001));
+            let pts = [off(-0.001, near), off(0.001, near), off(0.001, far), off(-0.001, far)];
+            NoFlyZone { name: "block".into(), polygon: Polygon::new(&pts).unwrap() }
+        };
+        let w = world(&[block(1.0), block(-1.0)]);
+        let a = Point::new(-0.0012 * ux, -0.0012 * uy);
+        let b = Point::new(0.0012 * ux, 0.0012 * uy);
+        (w, a, b)
+    }
+
+    #[test]
+    fn slits_too_narrow_for_ten_degree_headings_are_refused() {
+        // 5° off every heading: a zig-zag needs L·sin 5° = 2.6e-5 of room.
+        let (w, a, b) = slit(2.5e-5, 45.0 + 5.0);
+        assert!(!w.segment_touches_zone(a, b));
+        assert!(narrow_passage(&w, a, b), "a 2.5e-5 slit 5° off the headings");
+        // 2° off: flying one heading drifts 2.4 × 0.002 × tan 2° = 7e-5 over the slit.
+        let (w, a, b) = slit(4e-5, 2.0);
+        assert!(narrow_passage(&w, a, b), "a 4e-5 slit 2° off east");
+        // Along a heading, drift is nothing: 4e-5 is flown straight.
+        let (w, a, b) = slit(4e-5, 30.0);
+        assert!(!narrow_passage(&w, a, b), "a 4e-5 slit along 30°");
+        // Wide enough for any zig-zag.
+        let (w, a, b) = slit(7e-5, 45.0 + 5.0);
+        assert!(!narrow_passage(&w, a, b), "a 7e-5 slit");
+        // A wall on one side only is no passage.
+        let (w, _, _) = slit(2.5e-5, 50.0);
+        let one = world(&w.zones()[..1]);
+        let (ux, uy) = (50f64.to_radians().cos(), 50f64.to_radians().sin());
+        let (c, d) = (Point::new(-0.0012 * ux, -0.0012 * uy), Point::new(0.0012 * ux, 0.0012 * uy));
+        assert!(!narrow_passage(&one, c, d));
     }
 
     #[test]
