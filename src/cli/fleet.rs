@@ -140,6 +140,8 @@ pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
                 "depot": world.depots()[s.depot].name,
                 "moves": s.flight.moves().len(),
                 "sensors": s.flight.moves().iter().filter_map(|m| m.read.map(|i| sensors[i].location.clone())).collect::<Vec<_>>(),
+                "estimate": s.estimate,
+                "alone": s.alone,
             })).collect::<Vec<_>>(),
             "total_moves": plan.total_moves(),
             "sensors": sensors.len(),
@@ -164,6 +166,8 @@ pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
                 "repair_rounds": st.repair_rounds,
                 "sensors_moved": st.sensors_moved,
                 "pairs_measured": st.pairs_measured,
+                "single_sensor_sorties": plan.sorties.iter().filter(|s| s.flight.reads() == 1).count(),
+                "alone_sorties": plan.sorties.iter().filter(|s| s.alone).count(),
             },
         });
         println!("{j}");

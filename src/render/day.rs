@@ -206,6 +206,14 @@ impl DayMap {
         }
     }
 
+    /// Canvas length of a degree of longitude over that of a degree of
+    /// latitude: the cosine of the area's middle latitude (clamped, so a
+    /// world near a pole still draws).
+    pub fn aspect(&self) -> f64 {
+        let lat = 0.5 * (self.bbox.min_y + self.bbox.max_y);
+        lat.to_radians().cos().clamp(0.05, 1.0)
+    }
+
     /// The marker radius, line width and layout of the drawing.
     pub fn layout(&self) -> DayLayout {
         let a = self.bbox;
@@ -232,7 +240,10 @@ impl DayMap {
         }
         let count = self.sensors.len().max(1) as f64;
         let map_w = (1400.0 * (count / 400.0).sqrt()).clamp(1400.0, 4800.0);
-        let scale = map_w / view.width();
+        // The local aspect: a degree of longitude is cos φ₀ of a degree of
+        // latitude long at the area's middle latitude φ₀.
+        let aspect = self.aspect();
+        let scale = map_w / (view.width() * aspect);
         let map_h = view.height() * scale;
         let spacing = (map_w * map_h / count).sqrt();
         let marker_r = (0.14 * spacing).clamp(3.5, 8.0);
@@ -243,6 +254,7 @@ impl DayMap {
             layout: Layout {
                 view,
                 scale,
+                x_scale: scale * aspect,
                 map_x: PAD,
                 map_y: TITLE_H,
                 map_w,
@@ -575,7 +587,11 @@ pub fn day_svg(map: &DayMap) -> String {
         n(l.map_h)
     );
     let foot_y = l.map_y + l.map_h + 22.0;
-    let bar = 10.0 * map.move_length * l.scale;
+    // A scale bar of a round number of metres, about 150 canvas units long.
+    let projection = Projection::for_area(map.bbox);
+    let px_per_m = l.x_scale / projection.metres_per_deg_lon;
+    let metres = round_metres(150.0 / px_per_m);
+    let bar = metres * px_per_m;
     let _ = write!(
         s,
         r##"<path d="M{} {}v6h{}v-6" fill="none" stroke="#3c4656" stroke-width="1.5"/>"##,
@@ -585,13 +601,11 @@ pub fn day_svg(map: &DayMap) -> String {
     );
     let _ = write!(
         s,
-        r##"<text x="{}" y="{}" font-size="13" fill="#3c4656">10 moves ({}°)  ·  longitude east, latitude north, one degree the same length both ways</text>"##,
+        r##"<text x="{}" y="{}" font-size="13" fill="#3c4656">{} m  ·  longitude east, latitude north, drawn at the local aspect (a degree of longitude is {:.3} of a degree of latitude)</text>"##,
         n(l.map_x + bar + 10.0),
         n(foot_y - 3.0),
-        {
-            let v = format!("{:.9}", 10.0 * map.move_length);
-            v.trim_end_matches('0').trim_end_matches('.').to_string()
-        }
+        metres,
+        map.aspect(),
     );
     legend(&mut s, map, &dl);
     s.push_str("</svg>\n");
@@ -762,4 +776,13 @@ mod tests {
             }
         }
     }
+}
+
+/// The largest of 1, 2 or 5 times a power of ten metres not above `m`.
+fn round_metres(m: f64) -> f64 {
+    if !m.is_finite() || m <= 1.0 {
+        return 1.0;
+    }
+    let p = 10f64.powf(m.log10().floor());
+    [5.0, 2.0, 1.0].into_iter().map(|k| k * p).find(|&v| v <= m).unwrap_or(p)
 }

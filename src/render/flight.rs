@@ -321,6 +321,7 @@ pub fn layout(map: &MapData, opts: &RenderOptions) -> Layout {
     Layout {
         view,
         scale,
+        x_scale: scale,
         map_x: PAD,
         map_y: TITLE_H,
         map_w: MAP_W,

@@ -117,8 +117,14 @@ pub(super) fn band_of(colour: &str) -> Option<u32> {
 pub struct Layout {
     /// The region of the plane shown (degrees).
     pub view: Rect,
-    /// Canvas units per degree, the same for longitude and latitude.
+    /// Canvas units per degree of latitude.
     pub scale: f64,
+    /// Canvas units per degree of longitude: `scale` on the single-flight
+    /// pictures (the spec measures distance in plain degrees, so the
+    /// campus is drawn as the planner sees it), `scale · cos φ₀` on a fleet
+    /// day's map (the local aspect at the area's middle latitude φ₀, so a
+    /// city looks like the city).
+    pub x_scale: f64,
     /// Left edge of the map on the canvas.
     pub map_x: f64,
     /// Top edge of the map on the canvas.
@@ -145,7 +151,7 @@ impl Layout {
     /// The canvas position of `p`: x grows east, y grows south.
     pub fn to_canvas(&self, p: Point) -> (f64, f64) {
         (
-            self.map_x + (p.x - self.view.min_x) * self.scale,
+            self.map_x + (p.x - self.view.min_x) * self.x_scale,
             self.map_y + (self.view.max_y - p.y) * self.scale,
         )
     }
