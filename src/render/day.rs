@@ -727,8 +727,25 @@ fn legend(out: &mut String, map: &DayMap, dl: &DayLayout) {
     debug_assert!(y + 8.0 - l.map_y <= legend_height(map) + 1e-6, "legend {}", y - l.map_y);
 }
 
+/// The largest of 1, 2 or 5 times a power of ten metres not above `m`.
+fn round_metres(m: f64) -> f64 {
+    if !m.is_finite() || m <= 1.0 {
+        return 1.0;
+    }
+    let p = 10f64.powf(m.log10().floor());
+    [5.0, 2.0, 1.0].into_iter().map(|k| k * p).find(|&v| v <= m).unwrap_or(p)
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn scale_bars_are_round_numbers_of_metres() {
+        assert_eq!(super::round_metres(173.0), 100.0);
+        assert_eq!(super::round_metres(260.0), 200.0);
+        assert_eq!(super::round_metres(999.0), 500.0);
+        assert_eq!(super::round_metres(0.3), 1.0);
+    }
+
     use super::*;
 
     #[test]
@@ -776,13 +793,4 @@ mod tests {
             }
         }
     }
-}
-
-/// The largest of 1, 2 or 5 times a power of ten metres not above `m`.
-fn round_metres(m: f64) -> f64 {
-    if !m.is_finite() || m <= 1.0 {
-        return 1.0;
-    }
-    let p = 10f64.powf(m.log10().floor());
-    [5.0, 2.0, 1.0].into_iter().map(|k| k * p).find(|&v| v <= m).unwrap_or(p)
 }
