@@ -140,7 +140,11 @@ pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
                 "depot": world.depots()[s.depot].name,
                 "moves": s.flight.moves().len(),
                 "sensors": s.flight.moves().iter().filter_map(|m| m.read.map(|i| sensors[i].location.clone())).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+            "sortie_estimates": plan.sorties.iter().enumerate().map(|(k, s)| serde_json::json!({
+                "file": crate::report::sortie_name(k + 1),
                 "estimate": s.estimate,
+                "moves": s.flight.moves().len(),
                 "alone": s.alone,
             })).collect::<Vec<_>>(),
             "total_moves": plan.total_moves(),

@@ -122,7 +122,7 @@ impl<'w> Corners<'w> {
         let w = self.world;
         !w.segment_touches_zone(a, b)
             && w.area().polygon_part().is_none_or(|p| !p.boundary_meets_segment(a, b))
-            && !crate::plan::graph::narrow_passage(w, a, b)
+            && !crate::plan::passage::narrow_passage(w, a, b)
     }
 
     /// How `p` joins the graph.

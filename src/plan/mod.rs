@@ -28,6 +28,7 @@ pub mod disks;
 pub mod fallback;
 pub mod graph;
 pub mod legs;
+pub mod passage;
 pub mod tour;
 
 use rand::SeedableRng;

@@ -390,3 +390,32 @@ proptest! {
         }
     }
 }
+
+/// Real building geometry (`tests/fixtures/real/helsinki-square.geojson`,
+/// © OpenStreetMap contributors): the railway square of central Helsinki,
+/// walled in by merged blocks with slits a line passes but 10° headings do
+/// not. Every sensor is read, both checkers agree, and the plan is within
+/// 2.2 × its proven lower bound (204 moves in 3 sorties against 97 when
+/// written; before issue 22's passage test the estimates sent flights into
+/// the slits and the day flew 609 moves in 12 sorties, 11 of one sensor).
+#[test]
+fn a_real_city_square_reads_every_sensor_within_a_factor_of_its_bound() {
+    if !slow_tests_enabled() {
+        eprintln!("skipped: set AQMAPS_SLOW_TESTS=1 (a real-geometry fleet day, ~10 s)");
+        return;
+    }
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/real/helsinki-square.geojson");
+    let world = aqmaps::source::load_world_file(&path).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("plan");
+    let (c, e) = fleet(&path, &out, &[]);
+    assert_eq!(c, 0, "{e}");
+    assert_good_plan(&world, &path, &out);
+    let plan: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["sensors_read"], plan["sensors"]);
+    let total = plan["total_moves"].as_f64().unwrap();
+    let bound = plan["lower_bound"].as_f64().unwrap();
+    assert!(total <= 2.2 * bound, "{total} moves against a lower bound of {bound}");
+}

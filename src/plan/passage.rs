@@ -1,0 +1,169 @@
+//! Passages too narrow for the rules' headings: the test the planning
+//! visibility rules (`plan::graph`, `fleet::corners`) apply to a clear
+//! segment, so that estimates take no way a flight cannot fly (issue 22:
+//! real city blocks leave slits a line passes but 10° headings do not).
+//! It only lengthens estimates; it decides nothing about legality, which
+//! the flight model and the checker own.
+
+use crate::geometry::{point_segment_dist, Point};
+use crate::world::World;
+
+/// Is the clear segment `a → b` a way through a passage that moves of the
+/// rules' headings cannot fly? Real city blocks leave slits between them
+/// (footprints grown and merged, a few metres apart) that a straight line
+/// passes but a drone turning in 10° steps does not. Along a passage `δ`
+/// off the nearest heading, zig-zagging between the two nearest headings
+/// needs room for a whole move's sideways step, `L·sin(10° − δ)`, and
+/// flying the nearest heading alone drifts `tan δ` sideways per unit of
+/// length. So the segment is refused where the free width across it (to
+/// the nearest zone on each side, sampled along it) is below
+/// `L·sin(10° − δ)` with a fifth to spare, and either that room is below
+/// [`NARROW_FLOOR`] or the drift along the whole narrow stretch of the
+/// passage (followed beyond the segment's ends, up to [`NARROW_REACH`]
+/// moves: a way through a slit is often several short edges) is at least
+/// half the room. A passage at least
+/// `1.2·L·sin 10°` wide, or with a wall on one side only, is never
+/// refused (the campus has none narrower), so this only takes ways out of
+/// the estimates that a flight cannot use; it decides no legality.
+pub fn narrow_passage(world: &World, a: Point, b: Point) -> bool {
+    let rules = world.rules();
+    let l = rules.move_length();
+    let wide = l * 10f64.to_radians().sin() * NARROW_MARGIN;
+    let len = a.dist(b);
+    if len == 0.0 || world.zones().is_empty() {
+        return false;
+    }
+    let (ux, uy) = ((b.x - a.x) / len, (b.y - a.y) / len);
+    // Signed offset to the left of the line and position along it.
+    let side = |p: Point| -uy * (p.x - a.x) + ux * (p.y - a.y);
+    let along = |p: Point| ux * (p.x - a.x) + uy * (p.y - a.y);
+    let ext = NARROW_REACH * l;
+    let reach = ext + wide;
+    let lo = Point::new(a.x.min(b.x) - reach, a.y.min(b.y) - reach);
+    let hi = Point::new(a.x.max(b.x) + reach, a.y.max(b.y) + reach);
+    // The zone edges near the line, split by side; and whether
+    // some lie within `wide` of the segment itself on each side.
+    let mut left: Vec<(Point, Point)> = Vec::new();
+    let mut right: Vec<(Point, Point)> = Vec::new();
+    let (mut left_core, mut right_core) = (false, false);
+    let zones = world.zones();
+    for k in world.zones_near(lo, hi) {
+        for (p, q) in zones[k].polygon.edges() {
+            if p.x.max(q.x) < lo.x
+                || p.x.min(q.x) > hi.x
+                || p.y.max(q.y) < lo.y
+                || p.y.min(q.y) > hi.y
+            {
+                continue;
+            }
+            // An edge across the line (beyond the segment's ends, as the
+            // segment is clear) is a wall ahead, not beside: no passage.
+            let (sp, sq) = (side(p), side(q));
+            let parts = if sp >= 0.0 && sq >= 0.0 {
+                [Some((p, q)), None]
+            } else if sp <= 0.0 && sq <= 0.0 {
+                [None, Some((p, q))]
+            } else {
+                continue;
+            };
+            for (k, part) in parts.into_iter().enumerate() {
+                let Some((p, q)) = part else { continue };
+                let (ap, aq) = (along(p), along(q));
+                let lateral = side(p).abs().min(side(q).abs());
+                let close = |from: f64, to: f64| ap.max(aq) >= from && ap.min(aq) <= to;
+                if !(close(-reach, len + reach) && lateral < wide) {
+                    continue;
+                }
+                let core = close(-wide, len + wide);
+                if k == 0 {
+                    left.push((p, q));
+                    left_core |= core;
+                } else {
+                    right.push((p, q));
+                    right_core |= core;
+                }
+            }
+        }
+    }
+    if !left_core || !right_core {
+        return false;
+    }
+    // The heading nearest the segment's direction, and the drift of flying it.
+    let angle = uy.atan2(ux).to_degrees().rem_euclid(10.0);
+    let delta = angle.min(10.0 - angle).to_radians();
+    let need = l * (10f64.to_radians() - delta).sin();
+    let step = need / 4.0;
+    let width_at = |t: f64| {
+        let x = Point::new(a.x + t * ux, a.y + t * uy);
+        let dl =
+            left.iter().map(|&(p, q)| point_segment_dist(x, p, q)).fold(f64::INFINITY, f64::min);
+        let dr =
+            right.iter().map(|&(p, q)| point_segment_dist(x, p, q)).fold(f64::INFINITY, f64::min);
+        (dl + dr, x)
+    };
+    let narrow = |w: f64| w < need * NARROW_MARGIN;
+    // Every narrow stretch of the segment, followed both ways along the line
+    // while it stays narrow and free.
+    let samples = (len / step).ceil().max(1.0) as usize;
+    let mut i = 0;
+    while i <= samples {
+        let t = len * i as f64 / samples as f64;
+        let (w, _) = width_at(t);
+        if !narrow(w) {
+            i += 1;
+            continue;
+        }
+        let mut narrowest = w;
+        let mut capped = false;
+        // Backwards from this sample, then forwards to the stretch's end.
+        let mut back = t;
+        loop {
+            let s = back - step;
+            if s < -ext {
+                capped = true;
+                break;
+            }
+            let (w, x) = width_at(s);
+            if !narrow(w) || !world.position_is_free(x) {
+                break;
+            }
+            narrowest = narrowest.min(w);
+            back = s;
+        }
+        let mut fwd = t;
+        loop {
+            let s = fwd + step;
+            if s > len + ext {
+                capped = true;
+                break;
+            }
+            let (w, x) = width_at(s);
+            if !narrow(w) || !world.position_is_free(x) {
+                break;
+            }
+            narrowest = narrowest.min(w);
+            fwd = s;
+        }
+        let room = narrowest / NARROW_MARGIN;
+        let drift = (fwd - back) * delta.tan();
+        if room < need && (capped || drift >= room / 2.0 || room < NARROW_FLOOR * l) {
+            return true;
+        }
+        // Go on past this stretch.
+        i = ((fwd / len * samples as f64).floor() as usize).max(i) + 1;
+    }
+    false
+}
+
+/// See [`narrow_passage`]: the share of room a passage must have beyond the
+/// exact zig-zag, for a beam to fly it.
+const NARROW_MARGIN: f64 = 1.2;
+
+/// See [`narrow_passage`]: passages with less room than this, in moves,
+/// are refused whatever their direction (a beam merges positions in cells
+/// of a fifteenth of a move, so it cannot be trusted to thread them).
+const NARROW_FLOOR: f64 = 0.1;
+
+/// See [`narrow_passage`]: how far beyond a segment's ends, in moves, a
+/// narrow stretch is followed.
+const NARROW_REACH: f64 = 6.0;
