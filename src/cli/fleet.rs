@@ -152,6 +152,12 @@ pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
                 "moves": s.flight.moves().len(),
                 "sensors": s.flight.moves().iter().filter_map(|m| m.read.map(|i| sensors[i].location.clone())).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
+            "sortie_estimates": plan.sorties.iter().enumerate().map(|(k, s)| serde_json::json!({
+                "file": crate::report::sortie_name(k + 1),
+                "estimate": s.estimate,
+                "moves": s.flight.moves().len(),
+                "alone": s.alone,
+            })).collect::<Vec<_>>(),
             "total_moves": plan.total_moves(),
             "sensors": sensors.len(),
             "sensors_read": read,
@@ -175,6 +181,8 @@ pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
                 "repair_rounds": st.repair_rounds,
                 "sensors_moved": st.sensors_moved,
                 "pairs_measured": st.pairs_measured,
+                "single_sensor_sorties": plan.sorties.iter().filter(|s| s.flight.reads() == 1).count(),
+                "alone_sorties": plan.sorties.iter().filter(|s| s.alone).count(),
             },
         });
         println!("{j}");
