@@ -618,6 +618,20 @@ impl World {
         &self.depots
     }
 
+    /// Whether `other` is the same ground for a planner: the same rules,
+    /// area, zone outlines and depots, and sensors at the same positions in
+    /// the same order (their names, batteries and readings may differ).
+    /// Planning reads nothing else, so the same start, seed and effort
+    /// give the same flight on both.
+    pub fn same_ground(&self, other: &World) -> bool {
+        self.rules == other.rules
+            && self.area == other.area
+            && self.zones.len() == other.zones.len()
+            && self.zones.iter().zip(&other.zones).all(|(a, b)| a.polygon == b.polygon)
+            && self.depots.iter().map(|d| d.position).eq(other.depots.iter().map(|d| d.position))
+            && self.sensors.iter().map(|s| s.position).eq(other.sensors.iter().map(|s| s.position))
+    }
+
     /// The city's or study's name, if the world file gave one.
     pub fn name(&self) -> Option<&str> {
         self.name.as_deref()

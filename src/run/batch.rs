@@ -26,7 +26,8 @@ use super::summary::{Row, Summary};
 use crate::error::Error;
 use crate::geometry::Point;
 use crate::plan::Effort;
-use crate::source::DataSource;
+use crate::plan::Plan;
+use crate::source::{load_day, DataSource, Day};
 
 /// What to run.
 #[derive(Clone, Debug)]
@@ -140,44 +141,117 @@ pub fn run_with_archive(
     let resumed = AtomicUsize::new(0);
     let stop = cfg.stop_after.unwrap_or(usize::MAX);
     let t0 = Instant::now();
-    let rows: Vec<Option<Row>> = pool.install(|| {
+    let job_of =
+        |date, start| Job { date, start, seed: cfg.seed, effort: cfg.effort, bound: cfg.bound };
+    let out_of = |start| cfg.out.as_ref().map(|o| out_dir(o, start, many));
+    // First every pair's day, or its finished outputs when resuming.
+    let slots: Vec<Slot> = pool.install(|| {
         pairs
             .par_iter()
             .map(|&(date, start)| {
-                if planned.load(Ordering::SeqCst) >= stop {
-                    return None;
-                }
-                let job = Job { date, start, seed: cfg.seed, effort: cfg.effort, bound: cfg.bound };
-                let out = cfg.out.as_ref().map(|o| out_dir(o, start, many));
-                let done = match &out {
+                let job = job_of(date, start);
+                let done = match out_of(start) {
                     Some(dir) if cfg.resume => {
                         let names = output_names(date, cfg.export, cfg.render);
-                        job::finished(source, job, dir, &names[2..])
+                        job::finished(source, job, &dir, &names[2..])
                     }
                     _ => None,
                 };
-                let row = match done {
-                    Some(outcome) => {
-                        resumed.fetch_add(1, Ordering::SeqCst);
-                        let mut row = row_of(&outcome, cfg.speed);
-                        archive_flight(archive, &outcome, &mut row);
-                        row
+                if let Some(outcome) = done {
+                    resumed.fetch_add(1, Ordering::SeqCst);
+                    bar.inc(1);
+                    let mut row = row_of(&outcome, cfg.speed);
+                    archive_flight(archive, &outcome, &mut row);
+                    return Slot::Done(Box::new(row));
+                }
+                match load_day(source, date) {
+                    Ok(day) => Slot::Load(Box::new(day)),
+                    Err(e) => {
+                        bar.inc(1);
+                        Slot::Done(Box::new(Row::failed(date, start, e.to_string())))
                     }
-                    None => {
-                        let row = flight_row(
-                            source, job, out, cfg.export, cfg.speed, cfg.render, archive,
-                        );
-                        planned.fetch_add(1, Ordering::SeqCst);
-                        row
-                    }
-                };
-                bar.inc(1);
-                Some(row)
+                }
             })
             .collect()
     });
+    // Days that are the same ground from the same start fly the same
+    // flight (`job::run_day`): the first of each kind is planned, the
+    // others fly its plan.
+    let mut days: Vec<Option<Day>> = Vec::with_capacity(slots.len());
+    let mut rows: Vec<Option<Row>> = Vec::with_capacity(slots.len());
+    for slot in slots {
+        match slot {
+            Slot::Done(row) => {
+                days.push(None);
+                rows.push(Some(*row));
+            }
+            Slot::Load(day) => {
+                days.push(Some(*day));
+                rows.push(None);
+            }
+        }
+    }
+    let mut first_of: Vec<Option<usize>> = vec![None; days.len()];
+    let mut kinds: std::collections::HashMap<Vec<u64>, Vec<usize>> = Default::default();
+    for i in 0..days.len() {
+        let Some(day) = &days[i] else { continue };
+        let reps = kinds.entry(ground_key(&day.world, pairs[i].1)).or_default();
+        let same = |&&r: &&usize| {
+            days[r].as_ref().is_some_and(|d| d.world.same_ground(&day.world))
+                && pairs[r].1 == pairs[i].1
+        };
+        match reps.iter().find(same) {
+            Some(&r) => first_of[i] = Some(r),
+            None => reps.push(i),
+        }
+    }
+    let fly = |i: usize, day: Day, reuse: Option<&Plan>| -> Flown {
+        if planned.load(Ordering::SeqCst) >= stop {
+            return None;
+        }
+        let (date, start) = pairs[i];
+        let job = job_of(date, start);
+        let flown = flight_row(day, job, reuse, out_of(start), cfg, archive);
+        planned.fetch_add(1, Ordering::SeqCst);
+        bar.inc(1);
+        Some(flown)
+    };
+    let firsts: Vec<(usize, Day)> = (0..days.len())
+        .filter(|&i| first_of[i].is_none())
+        .filter_map(|i| days[i].take().map(|d| (i, d)))
+        .collect();
+    let planned_first: Vec<(usize, Flown)> =
+        pool.install(|| firsts.into_par_iter().map(|(i, day)| (i, fly(i, day, None))).collect());
+    let mut plans: Vec<Option<Plan>> = vec![None; days.len()];
+    let mut stopped = false;
+    for (i, flown) in planned_first {
+        match flown {
+            Some((row, plan)) => {
+                rows[i] = Some(row);
+                plans[i] = plan;
+            }
+            None => stopped = true,
+        }
+    }
+    let rest: Vec<(usize, Day)> =
+        (0..days.len()).filter_map(|i| days[i].take().map(|d| (i, d))).collect();
+    let reused: Vec<(usize, Flown)> = pool.install(|| {
+        rest.into_par_iter()
+            .map(|(i, day)| {
+                let plan = first_of[i].and_then(|r| plans[r].as_ref());
+                (i, fly(i, day, plan))
+            })
+            .collect()
+    });
+    for (i, flown) in reused {
+        match flown {
+            Some((row, _)) => rows[i] = Some(row),
+            None => stopped = true,
+        }
+    }
+    let rows = if stopped { None } else { rows.into_iter().collect::<Option<Vec<Row>>>() };
     bar.finish_and_clear();
-    let Some(rows) = rows.into_iter().collect::<Option<Vec<Row>>>() else {
+    let Some(rows) = rows else {
         return Err(Error::Usage(format!(
             "stopped after {} planned flights, as AQMAPS_STOP_AFTER (a test hook) asks; \
              no summary written (rerun with --resume)",
@@ -220,6 +294,7 @@ fn row_of(outcome: &job::Outcome, speed: f64) -> Row {
         low_battery: outcome.battery_list(),
         metres: stats.metres,
         duration_seconds: stats.seconds,
+        reused: false,
     };
     let mut reasons: Vec<String> = outcome
         .no_reading()
@@ -257,39 +332,133 @@ fn archive_flight(archive: Option<&std::path::Path>, outcome: &job::Outcome, row
     }
 }
 
+/// Flies one pair on its loaded day (planned, or with `reuse` the plan of
+/// an earlier day of the same ground), writes its outputs and archives it;
+/// returns its row and the plan, for the days that reuse it.
 fn flight_row(
-    source: &dyn DataSource,
+    day: Day,
     job: Job,
+    reuse: Option<&Plan>,
     out: Option<PathBuf>,
-    export: Option<crate::export::Format>,
-    speed: f64,
-    render: bool,
+    cfg: &BatchConfig,
     archive: Option<&std::path::Path>,
-) -> Row {
-    let outcome = match job::run(source, job) {
+) -> (Row, Option<Plan>) {
+    let outcome = match job::run_day(day, job, reuse) {
         Ok(outcome) => outcome,
-        Err(e) => return Row::failed(job.date, job.start, e.to_string()),
+        Err(e) => return (Row::failed(job.date, job.start, e.to_string()), None),
     };
-    let mut row = row_of(&outcome, speed);
+    let mut row = row_of(&outcome, cfg.speed);
+    row.reused = reuse.is_some();
     if let Some(dir) = out {
+        let speed = cfg.speed;
         if let Err(e) = job::write_reports(&dir, &outcome).and_then(|_| {
-            export.map_or(Ok(()), |f| job::write_export(&dir, &outcome, f, speed).map(drop))
+            cfg.export.map_or(Ok(()), |f| job::write_export(&dir, &outcome, f, speed).map(drop))
         }) {
             row.failure = Some(e.to_string());
             row.legal = false;
-        } else if let Err(e) = render.then(|| job::write_map(&dir, &outcome)).transpose() {
+        } else if let Err(e) = cfg.render.then(|| job::write_map(&dir, &outcome)).transpose() {
             row.failure = Some(e.to_string());
             row.legal = false;
         } else {
             archive_flight(archive, &outcome, &mut row);
         }
     }
-    row
+    (row, Some(outcome.plan))
+}
+
+/// A pair before it is flown: done (resumed from disk, or its day would not
+/// load), or its day, loaded.
+enum Slot {
+    Done(Box<Row>),
+    Load(Box<Day>),
+}
+
+/// A pair flown: its row and its plan (for the days that reuse it); `None`
+/// when the batch stopped first (the `AQMAPS_STOP_AFTER` test hook).
+type Flown = Option<(Row, Option<Plan>)>;
+
+/// The start and every sensor's position, as bits: days with different
+/// keys are different ground (equal keys are then compared whole, with
+/// [`crate::world::World::same_ground`]).
+fn ground_key(world: &crate::world::World, start: Point) -> Vec<u64> {
+    let mut key = vec![start.x.to_bits(), start.y.to_bits()];
+    for s in world.sensors() {
+        key.extend([s.position.x.to_bits(), s.position.y.to_bits()]);
+    }
+    key
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The sample world, except that 2020-01-02 lists 2020-01-01's sensors
+    /// (same positions, in the same order) with other readings and
+    /// batteries: the same ground on two days.
+    struct Repeating(crate::source::SampleSource);
+
+    impl DataSource for Repeating {
+        fn locate(&self, path: &str) -> String {
+            self.0.locate(path)
+        }
+
+        fn fetch(&self, path: &str) -> Result<Vec<u8>, Error> {
+            if path != "maps/2020/01/02/air-quality-data.json" {
+                return self.0.fetch(path);
+            }
+            let first = self.0.fetch("maps/2020/01/01/air-quality-data.json")?;
+            let mut records: serde_json::Value = serde_json::from_slice(&first).unwrap();
+            for (k, r) in records.as_array_mut().unwrap().iter_mut().enumerate() {
+                r["reading"] = serde_json::json!(format!("{}.5", (k * 37) % 250));
+                r["battery"] = serde_json::json!(if k % 7 == 0 { 5.0 } else { 60.0 + k as f64 });
+            }
+            Ok(serde_json::to_vec(&records).unwrap())
+        }
+    }
+
+    #[test]
+    fn days_of_the_same_ground_fly_one_plan_and_write_what_planning_each_writes() {
+        let tmp = tempfile::tempdir().unwrap();
+        let src = Repeating(crate::source::SampleSource::new());
+        let start = Point::new(-3.188396, 55.944425);
+        let from = NaiveDate::from_ymd_opt(2020, 1, 1).unwrap();
+        let cfg = BatchConfig {
+            dates: dates(from, NaiveDate::from_ymd_opt(2020, 1, 3).unwrap()),
+            starts: vec![start],
+            seed: 5678,
+            effort: Effort::Fast,
+            bound: crate::plan::bound::Strength::Pairwise,
+            jobs: 2,
+            out: Some(tmp.path().to_path_buf()),
+            progress: false,
+            export: None,
+            speed: 5.0,
+            render: false,
+            shard: None,
+            resume: false,
+            stop_after: None,
+        };
+        let (summary, _) = run(&src, &cfg).unwrap();
+        assert!(summary.all_good(), "{}", summary.to_text());
+        let reused: Vec<bool> = summary.rows.iter().map(|r| r.reused).collect();
+        assert_eq!(reused, [false, true, false]);
+        assert_eq!(summary.reused_plans, 1);
+        assert_eq!(summary.rows[1].plan_seconds, 0.0);
+        // Each day's files are what planning that day on its own writes:
+        // the same flight, with the second day's own readings and markers.
+        for &date in &cfg.dates {
+            let job = Job { date, start, seed: 5678, effort: Effort::Fast, bound: cfg.bound };
+            let alone = job::run(&src, job).unwrap();
+            let read = |name: String| std::fs::read(tmp.path().join(name)).unwrap();
+            assert_eq!(read(crate::report::flightpath_name(date)), alone.flightpath, "{date}");
+            assert_eq!(read(crate::report::readings_name(date)), alone.readings, "{date}");
+        }
+        let days: Vec<Vec<u8>> = ["01-01-2020", "02-01-2020"]
+            .iter()
+            .map(|d| std::fs::read(tmp.path().join(format!("readings-{d}.geojson"))).unwrap())
+            .collect();
+        assert_ne!(days[0], days[1], "the second day's markers are its own");
+    }
 
     #[test]
     fn flights_are_archived_as_they_are_written() {

@@ -26,7 +26,7 @@ use crate::plan::bound::Strength;
 use crate::plan::{self, Effort, Plan, PlanConfig, PlanError};
 use crate::render::{self, MapData, RenderOptions};
 use crate::report;
-use crate::source::{load_day, DataSource};
+use crate::source::{load_day, DataSource, Day};
 use crate::stats::FlightStats;
 use crate::world::{Marker, Reading, World};
 
@@ -146,18 +146,34 @@ pub fn check_start(world: &World, start: Point) -> Result<(), Error> {
 
 /// Loads, plans, renders and checks one job.
 pub fn run(source: &dyn DataSource, job: Job) -> Result<Outcome, Error> {
-    let day = load_day(source, job.date)?;
+    run_day(load_day(source, job.date)?, job, None)
+}
+
+/// Plans, renders and checks one job on its loaded `day`. With `reuse`,
+/// the plan of an earlier job whose day is the same ground
+/// ([`World::same_ground`]) from the same start, seed and effort is flown
+/// instead of planning again: the planner would make exactly that flight
+/// (it reads nothing that differs), so only the rendering and the check,
+/// which do read the day's names, batteries and readings, are done anew.
+/// A reused plan reports no planning or bound time.
+pub fn run_day(day: Day, job: Job, reuse: Option<&Plan>) -> Result<Outcome, Error> {
     let world = day.world;
     check_start(&world, job.start)?;
-    let t0 = Instant::now();
-    let plan = plan::plan(&world, job.start, &PlanConfig { seed: job.seed, effort: job.effort })
-        .map_err(|e| match e {
-            PlanError::Start(e) => Error::Usage(e.to_string()),
-            other => Error::Usage(other.to_string()),
-        })?;
-    let plan_seconds = t0.elapsed().as_secs_f64();
-    let mut plan = plan;
-    let bound_seconds = strengthen(&world, job, &mut plan);
+    let (plan, plan_seconds, bound_seconds) = match reuse {
+        Some(plan) => (plan.clone(), 0.0, 0.0),
+        None => {
+            let t0 = Instant::now();
+            let mut plan =
+                plan::plan(&world, job.start, &PlanConfig { seed: job.seed, effort: job.effort })
+                    .map_err(|e| match e {
+                    PlanError::Start(e) => Error::Usage(e.to_string()),
+                    other => Error::Usage(other.to_string()),
+                })?;
+            let plan_seconds = t0.elapsed().as_secs_f64();
+            let bound_seconds = strengthen(&world, job, &mut plan);
+            (plan, plan_seconds, bound_seconds)
+        }
+    };
     let mut flightpath = Vec::new();
     let mut readings = Vec::new();
     report::write_flightpath(&mut flightpath, &plan.flight, &world)

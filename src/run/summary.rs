@@ -116,6 +116,10 @@ pub struct Row {
     pub metres: f64,
     /// Estimated flight time in seconds at the batch's speed.
     pub duration_seconds: f64,
+    /// The flight was planned for an earlier day of the same ground and
+    /// start in this run and flown again (`run::job::run_day`); how the work
+    /// was shared, like the timings, not part of the result.
+    pub reused: bool,
 }
 
 impl Row {
@@ -136,6 +140,7 @@ impl Row {
             low_battery: Vec::new(),
             metres: 0.0,
             duration_seconds: 0.0,
+            reused: false,
         }
     }
 
@@ -157,6 +162,7 @@ impl Row {
             "bound_seconds": self.bound_seconds,
             "metres": self.metres,
             "duration_seconds": self.duration_seconds,
+            "reused": self.reused,
             "low_battery": self.low_battery.iter()
                 .map(|(l, b)| json!({"location": l, "battery": b}))
                 .collect::<Vec<_>>(),
@@ -188,6 +194,8 @@ impl Row {
             duration_seconds: f64,
             low_battery: Vec<LowBatteryWire>,
             failure: Option<String>,
+            #[serde(default)]
+            reused: bool,
         }
         let w: FlightWire = serde_json::from_value(value).map_err(|e| e.to_string())?;
         Ok(Row {
@@ -205,6 +213,7 @@ impl Row {
             low_battery: w.low_battery.into_iter().map(|l| (l.location, l.battery)).collect(),
             metres: w.metres,
             duration_seconds: w.duration_seconds,
+            reused: w.reused,
         })
     }
 }
@@ -238,6 +247,9 @@ pub struct Summary {
     pub median_plan_seconds: f64,
     /// Longest planning time.
     pub max_plan_seconds: f64,
+    /// Flights that flew the plan of an earlier day of the same ground
+    /// and start (planning time statistics leave them out).
+    pub reused_plans: usize,
     /// Mean time per flight spent on the strong lower bound (0 without it).
     pub mean_bound_seconds: f64,
     /// Flights whose lower bound exceeds their moves (a broken proof; 0).
@@ -248,16 +260,18 @@ pub struct Summary {
 
 impl Summary {
     /// Computes the figures over `rows`. Move statistics cover only pairs
-    /// that produced a flight.
+    /// that produced a flight, time statistics only the flights planned
+    /// (not those that reused a plan).
     pub fn from_rows(rows: Vec<Row>, wall_seconds: f64) -> Summary {
         let planned: Vec<&Row> = rows.iter().filter(|r| r.moves > 0).collect();
-        let n = planned.len().max(1) as f64;
+        let timed: Vec<&Row> = planned.iter().copied().filter(|r| !r.reused).collect();
+        let n = timed.len().max(1) as f64;
         let moves = Spread::of(planned.iter().map(|r| r.moves).collect());
         let bounds: Vec<(usize, usize)> =
             planned.iter().filter_map(|r| r.lower_bound.map(|b| (r.moves, b))).collect();
         let nb = bounds.len().max(1) as f64;
         let (mean_plan, median_plan, max_plan) =
-            seconds_spread(planned.iter().map(|r| r.plan_seconds).collect());
+            seconds_spread(timed.iter().map(|r| r.plan_seconds).collect());
         let (legal, complete) = tally(rows.iter().map(|r| (r.legal, r.complete)));
         Summary {
             flights: rows.len(),
@@ -272,7 +286,8 @@ impl Summary {
             mean_plan_seconds: mean_plan,
             median_plan_seconds: median_plan,
             max_plan_seconds: max_plan,
-            mean_bound_seconds: planned.iter().map(|r| r.bound_seconds).sum::<f64>() / n,
+            reused_plans: planned.len() - timed.len(),
+            mean_bound_seconds: timed.iter().map(|r| r.bound_seconds).sum::<f64>() / n,
             bound_above_moves: bounds.iter().filter(|&&(m, b)| b > m).count(),
             wall_seconds,
             rows,
@@ -315,6 +330,7 @@ impl Summary {
             "mean_plan_seconds": self.mean_plan_seconds,
             "median_plan_seconds": self.median_plan_seconds,
             "max_plan_seconds": self.max_plan_seconds,
+            "reused_plans": self.reused_plans,
             "mean_bound_seconds": self.mean_bound_seconds,
             "bound_above_moves": self.bound_above_moves,
             "wall_seconds": self.wall_seconds,
@@ -344,6 +360,13 @@ impl Summary {
             "planning time      mean {:.3} s  median {:.3} s  max {:.3} s",
             self.mean_plan_seconds, self.median_plan_seconds, self.max_plan_seconds
         );
+        if self.reused_plans > 0 {
+            let _ = writeln!(
+                s,
+                "reused plans       {} flights flew the plan of an earlier day with the same sensors",
+                self.reused_plans
+            );
+        }
         if self.mean_bound_seconds > 0.0 {
             let _ = writeln!(s, "bound time         mean {:.3} s", self.mean_bound_seconds);
         }
@@ -599,6 +622,7 @@ mod tests {
             low_battery: vec![],
             metres: moves as f64 * 25.0,
             duration_seconds: moves as f64 * 5.0,
+            reused: false,
         }
     }
 

@@ -1,7 +1,7 @@
-//! The real-data suite: every day of 2020–2021 from the markers' start, and
-//! the 24 days DD=MM from the spec's example start, flown by the library,
-//! checked by our referee, written, and re-checked by the independent
-//! Python referee `../shared/tools/validate.py`.
+//! The real-data suite: every day of 2020–2021 from the markers' start (one
+//! `aqmaps batch`), and the 24 days DD=MM from the spec's example start
+//! (flown by the library), checked by our referee, written, and re-checked
+//! by the independent Python referee `../shared/tools/validate.py`.
 //!
 //! Slow (a few minutes): it runs in CI (where `CI` is set, and where the
 //! data missing is a failure) or with `AQMAPS_SLOW_TESTS=1`.
@@ -99,16 +99,49 @@ fn every_real_day_from_the_markers_start_is_legal_complete_and_returned() {
     let dates: Vec<NaiveDate> = from.iter_days().take_while(|d| *d <= to).collect();
     assert_eq!(dates.len(), 731);
     let out = tempfile::tempdir().unwrap();
-    // The pairwise bound here (the strong one costs a few tenths of a second
-    // a flight; `aqmaps batch` checks it on all 731 days, see the README).
-    let moves = fly_all(&web, &dates, start, out.path(), Strength::Pairwise);
+    // One `aqmaps batch` over the 731 days, as a user runs it (the strong
+    // bound, each day's files checked by our referee before they are
+    // written; days of the same ground planned once), and every assertion
+    // on that one run: its summary, its rows and its files.
+    let run = crate::util::aqmaps()
+        .args(["batch", "--from", "2020-01-01", "--to", "2021-12-31"])
+        .args(["--start", "55.944425,-3.188396", "--data", web.to_str().unwrap()])
+        .args(["--out", out.path().to_str().unwrap(), "--json"])
+        .output()
+        .expect("the binary runs");
+    let summary: serde_json::Value = serde_json::from_slice(&run.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&run.stderr)));
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    for key in ["flights", "legal", "complete"] {
+        assert_eq!(summary[key], 731, "{key}: {}", summary["failures"]);
+    }
+    assert_eq!(summary["bound_above_moves"], 0);
+    let rows = summary["per_flight"].as_array().expect("rows");
+    let mut moves = Vec::with_capacity(rows.len());
+    let mut bounds = 0;
+    for (r, date) in rows.iter().zip(&dates) {
+        assert_eq!(r["date"], date.to_string());
+        assert_eq!(r["sensors_read"], 33, "{date}");
+        let m = r["moves"].as_u64().unwrap();
+        let bound = r["lower_bound"].as_u64().expect("a bound");
+        assert!(bound <= m, "{date}: lower bound {bound} above the {m} moves flown");
+        moves.push(m as usize);
+        bounds += bound;
+    }
     referee(&web, out.path(), start, &dates);
     crate::archive::archive_real_flights(&web, out.path(), dates.len());
     let mean = moves.iter().sum::<usize>() as f64 / moves.len() as f64;
     let max = *moves.iter().max().unwrap();
-    eprintln!("731 days: mean {mean:.2} moves, max {max}");
-    // Quality ratchet (issue 4's bar is mean <= 73.5 and max <= 85).
+    eprintln!(
+        "731 days: mean {mean:.2} moves, max {max}, mean strong bound {}, {} flights reused a plan",
+        summary["mean_lower_bound"], summary["reused_plans"]
+    );
+    // Quality ratchet (issue 4's bar is mean <= 73.5 and max <= 85), and
+    // the strong bound's sum over the days must not fall (issue 25: mean
+    // 67.55, i.e. 49,379 over the 731 days).
     assert!(max <= 85, "a day needs {max} moves");
+    assert!(mean <= 73.5, "mean {mean} moves");
+    assert!(bounds >= 49_379, "the strong bounds sum to {bounds}, below 49,379");
     let dd_mm: Vec<usize> = dates
         .iter()
         .zip(&moves)

@@ -31,7 +31,8 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
-/// A summary without its timings (the only fields that may differ).
+/// A summary without its timings and how the work was shared (the only
+/// fields that may differ).
 fn untimed(text: &str) -> Value {
     let mut v: Value = serde_json::from_str(text.trim()).unwrap_or_else(|e| panic!("{e}: {text}"));
     let o = v.as_object_mut().unwrap();
@@ -43,6 +44,7 @@ fn untimed(text: &str) -> Value {
         "max_plan_seconds",
         "mean_seconds",
         "max_seconds",
+        "reused_plans",
     ] {
         o.remove(k);
     }
@@ -53,6 +55,7 @@ fn untimed(text: &str) -> Value {
                 r.remove("plan_seconds");
                 r.remove("bound_seconds");
                 r.remove("seconds");
+                r.remove("reused");
             }
         }
     }
@@ -64,6 +67,7 @@ fn untimed_text(text: &str) -> String {
     text.lines()
         .filter(|l| {
             !l.starts_with("planning time")
+                && !l.starts_with("reused plans")
                 && !l.starts_with("wall time")
                 && !l.starts_with("bound time")
         })
