@@ -15,6 +15,7 @@ pub mod ed269;
 mod http;
 mod layout;
 pub mod osm;
+mod pbf;
 pub mod sample;
 pub mod text;
 mod wire;

@@ -257,26 +257,22 @@ struct Elements {
 }
 
 fn read_pbf(path: &Path) -> Result<Buildings, Bad> {
-    use osmpbf::{BlobDecode, BlobReader, Element, RelMemberType};
-    let open = || -> Result<BlobReader<std::io::BufReader<std::fs::File>>, Bad> {
-        BlobReader::from_path(path).map_err(|e| format!("cannot read: {e}"))
-    };
-    let bad = |e: osmpbf::Error| format!("not a valid OSM PBF file: {e}");
+    use super::pbf::{for_each_block, Block, MemberKind};
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
     // Pass 1: the header, the relations, and which ways they need.
     let mut header_bbox = None;
     let mut seen_header = false;
     let mut relations = Vec::new();
     let mut member_ways: HashSet<i64> = HashSet::new();
-    for (k, blob) in open()?.enumerate() {
-        let blob = blob.map_err(bad)?;
-        match blob.decode().map_err(bad)? {
-            BlobDecode::OsmHeader(h) => {
+    for_each_block(&bytes, |block| {
+        match block {
+            Block::Header(h) => {
                 seen_header = true;
-                if let Some(b) = h.bbox() {
+                if let Some((left, bottom, right, top)) = h.bbox {
                     header_bbox =
-                        Some(Rect { min_x: b.left, min_y: b.bottom, max_x: b.right, max_y: b.top });
+                        Some(Rect { min_x: left, min_y: bottom, max_x: right, max_y: top });
                 }
-                for f in h.required_features() {
+                for f in h.required {
                     if !matches!(
                         f.as_str(),
                         "OsmSchema-V0.6" | "DenseNodes" | "HistoricalInformation"
@@ -285,89 +281,74 @@ fn read_pbf(path: &Path) -> Result<Buildings, Bad> {
                     }
                 }
             }
-            BlobDecode::OsmData(block) => {
-                if !seen_header && k == 0 {
+            Block::Data(block) => {
+                if !seen_header {
                     return Err(
                         "not an OSM PBF file: it does not start with an OSMHeader block".into()
                     );
                 }
-                for group in block.groups() {
-                    for r in group.relations() {
-                        let mut tags = Tags::default();
-                        for (k, v) in r.tags() {
-                            tags.take(k, v);
-                        }
-                        if !(tags.multipolygon && tags.is_building()) {
-                            continue;
-                        }
-                        let mut members = Vec::new();
-                        for m in r.members() {
-                            if m.member_type == RelMemberType::Way {
-                                let inner = m.role().map_err(bad)? == "inner";
-                                members.push(Member { way: m.member_id, inner });
-                                member_ways.insert(m.member_id);
-                            }
-                        }
-                        relations.push(Relation { id: r.id(), members, tags });
+                block.relations(|r| {
+                    let mut tags = Tags::default();
+                    for (k, v) in r.tags {
+                        tags.take(k, v);
                     }
-                }
+                    if !(tags.multipolygon && tags.is_building()) {
+                        return;
+                    }
+                    let mut members = Vec::new();
+                    for (kind, id, role) in r.members {
+                        if kind == MemberKind::Way {
+                            members.push(Member { way: id, inner: role == "inner" });
+                            member_ways.insert(id);
+                        }
+                    }
+                    relations.push(Relation { id: r.id, members, tags });
+                })?;
             }
-            BlobDecode::Unknown(_) => {}
+            Block::Other => {}
         }
-    }
+        Ok(())
+    })?;
     if !seen_header {
         return Err("not an OSM PBF file: no OSMHeader block".into());
     }
     // Pass 2: building ways and the member ways; which nodes they need.
     let mut el = Elements { relations, ..Elements::default() };
     let mut needed: HashSet<i64> = HashSet::new();
-    open()?.map(|b| b.map_err(bad)).try_for_each(|blob| -> Result<(), Bad> {
-        if let BlobDecode::OsmData(block) = blob?.decode().map_err(bad)? {
-            for group in block.groups() {
-                for w in group.ways() {
-                    let mut tags = Tags::default();
-                    for (k, v) in w.tags() {
-                        tags.take(k, v);
-                    }
-                    let id = w.id();
-                    if tags.is_building() || tags.is_part() || member_ways.contains(&id) {
-                        let refs: Vec<i64> = w.refs().collect();
-                        needed.extend(refs.iter().copied());
-                        el.way_order.push(id);
-                        el.ways.insert(id, Way { refs, tags });
-                    }
+    for_each_block(&bytes, |block| {
+        if let Block::Data(block) = block {
+            block.ways(|w| {
+                let mut tags = Tags::default();
+                for (k, v) in w.tags {
+                    tags.take(k, v);
                 }
-            }
+                if tags.is_building() || tags.is_part() || member_ways.contains(&w.id) {
+                    needed.extend(w.refs.iter().copied());
+                    el.way_order.push(w.id);
+                    el.ways.insert(w.id, Way { refs: w.refs, tags });
+                }
+            })?;
         }
         Ok(())
     })?;
     // Pass 3: the nodes (all of them for the extent, the needed ones kept).
     let mut bbox: Option<Rect> = None;
-    let mut grow = |lon: f64, lat: f64| {
-        let b = bbox.get_or_insert(Rect { min_x: lon, min_y: lat, max_x: lon, max_y: lat });
-        b.min_x = b.min_x.min(lon);
-        b.min_y = b.min_y.min(lat);
-        b.max_x = b.max_x.max(lon);
-        b.max_y = b.max_y.max(lat);
-    };
-    let reader = osmpbf::ElementReader::new(
-        std::fs::File::open(path)
-            .map(std::io::BufReader::new)
-            .map_err(|e| format!("cannot read: {e}"))?,
-    );
-    reader
-        .for_each(|e| {
-            let (id, lat, lon) = match e {
-                Element::Node(n) => (n.id(), n.decimicro_lat(), n.decimicro_lon()),
-                Element::DenseNode(n) => (n.id(), n.decimicro_lat(), n.decimicro_lon()),
-                _ => return,
-            };
-            grow(f64::from(lon) * 1e-7, f64::from(lat) * 1e-7);
-            if needed.contains(&id) {
-                el.nodes.insert(id, (lat, lon));
-            }
-        })
-        .map_err(bad)?;
+    for_each_block(&bytes, |block| {
+        if let Block::Data(block) = block {
+            block.nodes(|id, lat, lon| {
+                let (x, y) = (f64::from(lon) * 1e-7, f64::from(lat) * 1e-7);
+                let b = bbox.get_or_insert(Rect { min_x: x, min_y: y, max_x: x, max_y: y });
+                b.min_x = b.min_x.min(x);
+                b.min_y = b.min_y.min(y);
+                b.max_x = b.max_x.max(x);
+                b.max_y = b.max_y.max(y);
+                if needed.contains(&id) {
+                    el.nodes.insert(id, (lat, lon));
+                }
+            })?;
+        }
+        Ok(())
+    })?;
     el.extent = header_bbox.or(bbox);
     Ok(assemble(el))
 }
