@@ -23,7 +23,10 @@
 //!    fit;
 //! 5. a sensor that was in no route, or that no route could keep, gets a
 //!    sortie of its own with the full single-flight planner (its fallback
-//!    finds ways the estimates miss) or is reported unreachable;
+//!    finds ways the estimates miss) or is reported unreachable; then the
+//!    sensor of every single-sensor sortie is offered to the sorties
+//!    nearest to it, and one takes it where one flight of both is no
+//!    longer than the two apart (flights judge, not estimates);
 //! 6. `bound`: a proven lower bound on the total.
 //!
 //! Every sortie is rebuilt step by step in the full world with
@@ -142,6 +145,8 @@ pub struct FleetStats {
     pub sensors_moved: usize,
     /// Pairs whose distance was measured.
     pub pairs_measured: usize,
+    /// Single-sensor sorties whose sensor another sortie took on.
+    pub singles_absorbed: usize,
 }
 
 /// A planned day.
@@ -604,7 +609,6 @@ pub fn plan_fleet_with(
         }
     }
     merge_pass(world, &mut solver, &mut flown, &flight_cfg, &mut stats, progress)?;
-    stats.flying_seconds = t.elapsed().as_secs_f64();
 
     let mut sorties: Vec<Sortie> = (0..solver.slots())
         .filter_map(|k| {
@@ -636,6 +640,8 @@ pub fn plan_fleet_with(
             )),
         }
     }
+    absorb_singles(world, &costs, &mut sorties, &flight_cfg, &mut stats, progress)?;
+    stats.flying_seconds = t.elapsed().as_secs_f64();
     unreachable.sort_by_key(|u| u.0);
     // Number sorties by depot, then by their first read.
     sorties.sort_by_key(|s| {
@@ -650,6 +656,108 @@ pub fn plan_fleet_with(
     stats.bound_seconds = t.elapsed().as_secs_f64();
     stats.pairs_measured = costs.cached_pairs();
     Ok(FleetPlan { sorties, unreachable, lower_bound, stats })
+}
+
+/// How many other sorties a single sensor's sortie is tried in, those
+/// whose reads pass nearest first, and how many of them are flown at once
+/// (in parallel; the next ones only when none of these took it).
+const ABSORB_TRIES: usize = 4;
+const ABSORB_BATCH: usize = 2;
+
+/// Gives the sensor of every single-sensor sortie to another sortie where
+/// one flight of both fits and is no longer than the two flights apart.
+/// Judged by flights, not estimates: on real streets the estimates miss
+/// ways a flight finds (a sensor in a narrow gap that no depot reaches by
+/// the estimates is flown alone), and the routes never see such a sensor.
+/// Singles are taken in sensor order; each is tried in the sorties nearest
+/// to it, [`ABSORB_BATCH`] at a time, up to [`ABSORB_TRIES`], and of the
+/// first batch where some take it, the one that adds fewest moves does.
+/// Deterministic: batches are fixed, whatever the number of threads.
+fn absorb_singles(
+    world: &World,
+    costs: &Costs,
+    sorties: &mut Vec<Sortie>,
+    cfg: &PlanConfig,
+    stats: &mut FleetStats,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(), FleetError> {
+    let limit = world.rules().max_moves();
+    let reads =
+        |s: &Sortie| -> Vec<usize> { s.flight.moves().iter().filter_map(|m| m.read).collect() };
+    let mut singles: Vec<usize> =
+        sorties.iter().filter(|s| s.flight.reads() == 1).flat_map(reads).collect();
+    singles.sort_unstable();
+    for i in singles {
+        // Still flown alone (an earlier single may have joined it).
+        let Some(own) = sorties.iter().position(|s| s.flight.reads() == 1 && s.flight.was_read(i))
+        else {
+            continue;
+        };
+        let p = world.sensors()[i].position;
+        let alone_moves = sorties[own].flight.moves().len();
+        let mut hosts: Vec<(f64, usize)> = sorties
+            .iter()
+            .enumerate()
+            .filter(|&(k, s)| k != own && s.flight.moves().len() < limit)
+            .map(|(k, s)| {
+                let near = reads(s)
+                    .into_iter()
+                    .map(|j| world.sensors()[j].position.dist(p))
+                    .fold(f64::INFINITY, f64::min);
+                (near, k)
+            })
+            .collect();
+        hosts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        hosts.truncate(ABSORB_TRIES);
+        let mut best: Option<(usize, usize, Flight)> = None; // (added, host, flight)
+        for batch in hosts.chunks(ABSORB_BATCH) {
+            let tries: Vec<Route> = batch
+                .iter()
+                .map(|&(_, k)| {
+                    let mut seq: Vec<u32> =
+                        reads(&sorties[k]).into_iter().map(|j| j as u32).collect();
+                    seq.push(i as u32);
+                    Route { depot: sorties[k].depot, seq }
+                })
+                .collect();
+            let flown: Vec<Result<Flown, FleetError>> =
+                tries.par_iter().map(|r| fly_route(world, r, cfg)).collect();
+            stats.flights_planned += flown.len();
+            progress(stats.flights_planned, stats.flights_planned);
+            for (&(_, k), r) in batch.iter().zip(flown) {
+                if let Flown::Fits(f) = r? {
+                    let before = sorties[k].flight.moves().len();
+                    let after = f.moves().len();
+                    let added = after.saturating_sub(before);
+                    if after <= before + alone_moves && best.as_ref().is_none_or(|b| added < b.0) {
+                        best = Some((added, k, f));
+                    }
+                }
+            }
+            if best.is_some() {
+                break;
+            }
+        }
+        if let Some((_, k, f)) = best {
+            let d = sorties[k].depot;
+            sorties[k].estimate = estimate_along(costs, d, &f);
+            sorties[k].flight = f;
+            sorties[k].alone = false;
+            sorties.remove(own);
+            stats.singles_absorbed += 1;
+        }
+    }
+    Ok(())
+}
+
+/// The cost model's moves for flight `f` from depot `d` in the order it
+/// reads; `None` where the model has no way for one of its legs.
+fn estimate_along(costs: &Costs, d: usize, f: &Flight) -> Option<f64> {
+    let order: Vec<usize> = f.moves().iter().filter_map(|m| m.read).collect();
+    let (first, last) = (*order.first()?, *order.last()?);
+    let legs: f64 = order.windows(2).map(|w| costs.leg(w[0], w[1])).sum();
+    let total = costs.out(d, first) + legs + costs.ret(last, d);
+    total.is_finite().then_some(total)
 }
 
 /// A sortie for sensor `i` alone, from the nearest depots (up to three),

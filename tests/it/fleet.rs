@@ -418,4 +418,44 @@ fn a_real_city_square_reads_every_sensor_within_a_factor_of_its_bound() {
     let total = plan["total_moves"].as_f64().unwrap();
     let bound = plan["lower_bound"].as_f64().unwrap();
     assert!(total <= 2.2 * bound, "{total} moves against a lower bound of {bound}");
+    // No sortie reads a single sensor that another sortie could carry: for
+    // each such sensor and every other sortie, one flight of both (flown
+    // here by the single-flight planner, from that sortie's depot, in the
+    // whole world) must not fit in the move limit within the two
+    // sorties' moves.
+    let index = |name: &str| world.sensors().iter().position(|s| s.location == name).unwrap();
+    let sorties: Vec<(usize, Vec<usize>, usize)> = plan["sorties"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            let depot = world.depots().iter().position(|d| d.name == s["depot"]).unwrap();
+            let read = s["sensors"].as_array().unwrap();
+            let read = read.iter().map(|v| index(v.as_str().unwrap())).collect();
+            (depot, read, s["moves"].as_u64().unwrap() as usize)
+        })
+        .collect();
+    let limit = world.rules().max_moves();
+    let cfg = aqmaps::plan::PlanConfig { seed: 5678, effort: Effort::Default };
+    let mut could_share = Vec::new();
+    for (k, (_, single, alone)) in sorties.iter().enumerate().filter(|(_, s)| s.1.len() == 1) {
+        for (h, (depot, read, moves)) in sorties.iter().enumerate().filter(|&(h, _)| h != k) {
+            let mut both = read.clone();
+            both.push(single[0]);
+            both.sort_unstable();
+            let sub = world.restricted(&both, None);
+            let from = world.depots()[*depot].position;
+            let flown = aqmaps::plan::plan_complete(&sub, from, &cfg).unwrap();
+            if let Some(f) = flown.filter(|f| f.moves().len() <= limit.min(moves + alone)) {
+                could_share.push(format!(
+                    "sortie {} ({} moves) could carry sortie {}'s sensor in {} moves",
+                    h + 1,
+                    moves,
+                    k + 1,
+                    f.moves().len()
+                ));
+            }
+        }
+    }
+    assert!(could_share.is_empty(), "{could_share:#?}");
 }
