@@ -20,7 +20,9 @@
 
 use std::io::Read;
 
-use super::osm::Bad;
+/// Why a file was refused: one line for the user (the same as `osm::Bad`,
+/// which this module does not import: `osm` is built on it).
+pub type Bad = String;
 
 /// The format's limits: a `BlobHeader` and an uncompressed blob.
 const MAX_HEADER: usize = 64 * 1024;
