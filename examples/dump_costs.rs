@@ -1,8 +1,16 @@
-//! Dev: dump the estimate matrix of a world as JSON (for external solvers).
+//! Dev: dump the estimate matrix of a world as JSON (for external solvers),
+//! in hundredths of a move; `relaxed` as a third argument dumps the
+//! pairwise-relaxed model (`costs::Model::Relaxed`) instead.
+//! `cargo run --release --example dump_costs -- WORLD OUT.json [relaxed]`
+use aqmaps::fleet::costs::{Costs, Model};
+
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let world = aqmaps::source::load_world_file(std::path::Path::new(&a[1])).unwrap();
-    let costs = aqmaps::fleet::costs::Costs::new(&world);
+    let costs = match a.get(3).map(String::as_str) {
+        Some("relaxed") => Costs::with_model(&world, Model::Relaxed),
+        _ => Costs::new(&world),
+    };
     let n = costs.len();
     let nd = world.depots().len();
     let s = 100.0;
