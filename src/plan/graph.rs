@@ -10,6 +10,8 @@
 //! where zones overlap or share corners up to rounding.
 
 use std::cell::Cell;
+use std::cmp::{Ordering, Reverse};
+use std::collections::BinaryHeap;
 
 use super::passage::narrow_passage;
 use crate::geometry::{point_segment_dist, ring_area2, segments_intersect, Area, Point, Rect};
@@ -729,20 +731,35 @@ impl Geodesic {
                     g.area.min_x + (i as f64 + 0.5) * g.vis_cell,
                     g.area.min_y + (j as f64 + 0.5) * g.vis_cell,
                 );
-                let mut best = (f64::INFINITY, u32::MAX);
-                for (k, &(d, v)) in self.via[t].iter().enumerate() {
-                    if d >= best.0 {
+                // The corner the centre sees with the shortest way through
+                // it, the earlier entry on a tie. Candidates are taken in
+                // order of that way, lazily: the entries are sorted by `d`,
+                // and a way through a later entry is at least its `d`, so
+                // the nearest queued way is the shortest once the next `d`
+                // is no shorter. The first one the centre sees is the
+                // answer; only corners with a shorter way are tested (on
+                // the Kotka extract 2.3 times fewer than in `d` order,
+                // which tests every corner nearer the target than the
+                // first one seen).
+                let via = &self.via[t];
+                let n = via.iter().take_while(|&&(d, _)| d < f64::INFINITY).count();
+                let mut queue: BinaryHeap<Reverse<Way>> = BinaryHeap::new();
+                let mut next = 0;
+                let mut best = u32::MAX;
+                loop {
+                    while next < n && queue.peek().is_none_or(|Reverse(w)| via[next].0 < w.0) {
+                        let (d, v) = via[next];
+                        queue.push(Reverse(Way(centre.dist(v) + d, next as u32)));
+                        next += 1;
+                    }
+                    let Some(Reverse(Way(_, k))) = queue.pop() else { break };
+                    if clear_in(self.kind, world, self.area.as_deref(), centre, via[k as usize].1) {
+                        best = k;
                         break;
                     }
-                    let through = centre.dist(v) + d;
-                    if through < best.0
-                        && clear_in(self.kind, world, self.area.as_deref(), centre, v)
-                    {
-                        best = (through, k as u32);
-                    }
                 }
-                g.via_seen.borrow_mut().insert(key, best.1);
-                best.1
+                g.via_seen.borrow_mut().insert(key, best);
+                best
             }
         };
         let &(d, v) = self.via[t].get(k as usize)?;
@@ -786,6 +803,31 @@ impl Geodesic {
             Some(relaxed) if best.is_infinite() => relaxed.to_target(world, p, t),
             _ => best,
         }
+    }
+}
+
+/// A way to a target through a corner: its length and the corner's entry
+/// in the target's list, ordered by length, then entry.
+#[derive(Clone, Copy, Debug)]
+struct Way(f64, u32);
+
+impl PartialEq for Way {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for Way {}
+
+impl PartialOrd for Way {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Way {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
     }
 }
 
