@@ -10,7 +10,7 @@
 //! where zones overlap or share corners up to rounding.
 
 use std::cell::Cell;
-use std::cmp::{Ordering, Reverse};
+use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use super::passage::narrow_passage;
@@ -743,16 +743,22 @@ impl Geodesic {
                 // first one seen).
                 let via = &self.via[t];
                 let n = via.iter().take_while(|&&(d, _)| d < f64::INFINITY).count();
-                let mut queue: BinaryHeap<Reverse<Way>> = BinaryHeap::new();
+                // A way is keyed by its length's bits (lengths are never
+                // negative, and + 0.0 makes a zero +0.0: the bits order
+                // them as numbers, equal lengths alike) and its entry.
+                let mut queue: BinaryHeap<Reverse<(u64, u32)>> = BinaryHeap::new();
                 let mut next = 0;
                 let mut best = u32::MAX;
                 loop {
-                    while next < n && queue.peek().is_none_or(|Reverse(w)| via[next].0 < w.0) {
+                    while next < n
+                        && queue.peek().is_none_or(|Reverse(w)| via[next].0 < f64::from_bits(w.0))
+                    {
                         let (d, v) = via[next];
-                        queue.push(Reverse(Way(centre.dist(v) + d, next as u32)));
+                        let way = centre.dist(v) + d + 0.0;
+                        queue.push(Reverse((way.to_bits(), next as u32)));
                         next += 1;
                     }
-                    let Some(Reverse(Way(_, k))) = queue.pop() else { break };
+                    let Some(Reverse((_, k))) = queue.pop() else { break };
                     if clear_in(self.kind, world, self.area.as_deref(), centre, via[k as usize].1) {
                         best = k;
                         break;
@@ -803,31 +809,6 @@ impl Geodesic {
             Some(relaxed) if best.is_infinite() => relaxed.to_target(world, p, t),
             _ => best,
         }
-    }
-}
-
-/// A way to a target through a corner: its length and the corner's entry
-/// in the target's list, ordered by length, then entry.
-#[derive(Clone, Copy, Debug)]
-struct Way(f64, u32);
-
-impl PartialEq for Way {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-
-impl Eq for Way {}
-
-impl PartialOrd for Way {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Way {
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
     }
 }
 
