@@ -256,6 +256,16 @@ struct Elements {
     extent: Option<Rect>,
 }
 
+/// Grows `bbox` (degrees) to hold a node at `lat`, `lon` (1e-7 degrees).
+fn take_in(bbox: &mut Option<Rect>, lat: i32, lon: i32) {
+    let (x, y) = (f64::from(lon) * 1e-7, f64::from(lat) * 1e-7);
+    let b = bbox.get_or_insert(Rect { min_x: x, min_y: y, max_x: x, max_y: y });
+    b.min_x = b.min_x.min(x);
+    b.min_y = b.min_y.min(y);
+    b.max_x = b.max_x.max(x);
+    b.max_y = b.max_y.max(y);
+}
+
 fn read_pbf(path: &Path) -> Result<Buildings, Bad> {
     use super::pbf::{for_each_block, Block, MemberKind};
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
@@ -336,12 +346,7 @@ fn read_pbf(path: &Path) -> Result<Buildings, Bad> {
     for_each_block(&bytes, |block| {
         if let Block::Data(block) = block {
             block.nodes(|id, lat, lon| {
-                let (x, y) = (f64::from(lon) * 1e-7, f64::from(lat) * 1e-7);
-                let b = bbox.get_or_insert(Rect { min_x: x, min_y: y, max_x: x, max_y: y });
-                b.min_x = b.min_x.min(x);
-                b.min_y = b.min_y.min(y);
-                b.max_x = b.max_x.max(x);
-                b.max_y = b.max_y.max(y);
+                take_in(&mut bbox, lat, lon);
                 if needed.contains(&id) {
                     el.nodes.insert(id, (lat, lon));
                 }
@@ -431,12 +436,7 @@ pub fn parse_osm_xml(bytes: &[u8]) -> Result<Buildings, Bad> {
                     // Deleted or history nodes may lack a position.
                     if attrs.contains_key("lat") {
                         let (lat, lon) = (deg("lat", 90.0)?, deg("lon", 180.0)?);
-                        let (x, y) = (f64::from(lon) * 1e-7, f64::from(lat) * 1e-7);
-                        let b = bbox.get_or_insert(Rect { min_x: x, min_y: y, max_x: x, max_y: y });
-                        b.min_x = b.min_x.min(x);
-                        b.min_y = b.min_y.min(y);
-                        b.max_x = b.max_x.max(x);
-                        b.max_y = b.max_y.max(y);
+                        take_in(&mut bbox, lat, lon);
                         el.nodes.insert(id, (lat, lon));
                     }
                 }
