@@ -10,7 +10,7 @@
 //! module does no I/O and knows nothing about JSON, HTTP or files.
 
 use crate::geometry::Heading;
-use crate::geometry::{Area, Point, Polygon, Rect};
+use crate::geometry::{Area, Grid, Point, Polygon, Rect};
 
 /// Length of every move on the campus, in degrees.
 pub const MOVE_LENGTH: f64 = 0.0003;
@@ -337,11 +337,7 @@ impl Rules {
 /// is tested only against the zones near it.
 #[derive(Clone, Debug)]
 struct ZoneIndex {
-    x0: f64,
-    y0: f64,
-    cell: f64,
-    nx: usize,
-    ny: usize,
+    grid: Grid,
     start: Vec<u32>,
     items: Vec<u32>,
 }
@@ -359,25 +355,16 @@ impl ZoneIndex {
         let cell = cell.max(bbox.width() / 1024.0).max(bbox.height() / 1024.0);
         let nx = ((bbox.width() / cell).ceil() as usize).clamp(1, 1024);
         let ny = ((bbox.height() / cell).ceil() as usize).clamp(1, 1024);
-        let mut index = ZoneIndex {
-            x0: bbox.min_x,
-            y0: bbox.min_y,
-            cell,
-            nx,
-            ny,
-            start: Vec::new(),
-            items: Vec::new(),
-        };
+        let grid = Grid { x0: bbox.min_x, y0: bbox.min_y, cw: cell, ch: cell, nx, ny };
         let mut lists: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
         for (k, z) in zones.iter().enumerate() {
-            let (lo, hi) = (z.polygon.bbox_min(), z.polygon.bbox_max());
-            for j in index.row(lo.y)..=index.row(hi.y) {
-                for i in index.col(lo.x)..=index.col(hi.x) {
+            for (j, i0, i1) in grid.box_cells(z.polygon.bbox_min(), z.polygon.bbox_max()) {
+                for i in i0..=i1 {
                     lists[j * nx + i].push(k as u32);
                 }
             }
         }
-        index.start.push(0);
+        let mut index = ZoneIndex { grid, start: vec![0], items: Vec::new() };
         for l in lists {
             index.items.extend(l);
             index.start.push(index.items.len() as u32);
@@ -385,35 +372,13 @@ impl ZoneIndex {
         Some(index)
     }
 
-    fn col(&self, x: f64) -> usize {
-        let c = ((x - self.x0) / self.cell).floor();
-        if c.is_nan() || c < 0.0 {
-            0
-        } else {
-            (c as usize).min(self.nx - 1)
-        }
-    }
-
-    fn row(&self, y: f64) -> usize {
-        let r = ((y - self.y0) / self.cell).floor();
-        if r.is_nan() || r < 0.0 {
-            0
-        } else {
-            (r as usize).min(self.ny - 1)
-        }
-    }
-
-    /// Zone indices whose box may overlap the box of `a`–`b` (with repeats).
-    fn near(&self, a: Point, b: Point) -> impl Iterator<Item = usize> + '_ {
-        let (i0, i1) = (self.col(a.x.min(b.x)), self.col(a.x.max(b.x)));
-        let (j0, j1) = (self.row(a.y.min(b.y)), self.row(a.y.max(b.y)));
-        (j0..=j1).flat_map(move |j| {
-            (i0..=i1).flat_map(move |i| {
-                let c = j * self.nx + i;
-                self.items[self.start[c] as usize..self.start[c + 1] as usize]
-                    .iter()
-                    .map(|&k| k as usize)
-            })
+    /// Zone indices whose box may hold a point within `pad` of the segment
+    /// `a`–`b` (with repeats): those filed under the cells it passes.
+    fn near(&self, a: Point, b: Point, pad: f64) -> impl Iterator<Item = usize> + '_ {
+        let nx = self.grid.nx;
+        self.grid.segment_cells(a, b, pad).flat_map(move |(j, i0, i1)| {
+            let (s, e) = (self.start[j * nx + i0] as usize, self.start[j * nx + i1 + 1] as usize);
+            self.items[s..e].iter().map(|&k| k as usize)
         })
     }
 }
@@ -430,6 +395,13 @@ pub struct World {
     name: Option<String>,
     date: Option<String>,
     index: Option<ZoneIndex>,
+    /// The longest zone edge (see [`World::longest_zone_edge`]).
+    longest_edge: f64,
+}
+
+/// The longest edge of any of `zones` (0 without zones).
+fn longest_edge(zones: &[NoFlyZone]) -> f64 {
+    zones.iter().flat_map(|z| z.polygon.edges()).map(|(p, q)| p.dist(q)).fold(0.0, f64::max)
 }
 
 /// Why a set of sensors and zones is not a usable world.
@@ -524,7 +496,8 @@ impl World {
             }
         }
         let index = ZoneIndex::new(&zones, 2.0 * rules.move_length());
-        let world = World { sensors, zones, area, rules, depots, name, date, index };
+        let longest_edge = longest_edge(&zones);
+        let world = World { sensors, zones, area, rules, depots, name, date, index, longest_edge };
         let mut names = std::collections::HashSet::new();
         for d in &world.depots {
             if !names.insert(d.name.as_str()) {
@@ -564,6 +537,7 @@ impl World {
             None => (self.zones.clone(), self.area.clone()),
         };
         let index = ZoneIndex::new(&zones, 2.0 * self.rules.move_length());
+        let longest_edge = longest_edge(&zones);
         World {
             sensors,
             zones,
@@ -573,6 +547,7 @@ impl World {
             name: self.name.clone(),
             date: self.date.clone(),
             index,
+            longest_edge,
         }
     }
 
@@ -645,9 +620,16 @@ impl World {
     /// Indices of the zones that the closed segment `a`–`b` may touch,
     /// sorted and without repeats (every zone on a small world).
     pub fn zones_near(&self, a: Point, b: Point) -> Vec<usize> {
+        self.zones_along(a, b, 0.0)
+    }
+
+    /// Indices of the zones whose bounding box may hold a point within
+    /// `pad` (in each axis) of the segment `a`–`b`, sorted and without
+    /// repeats (every zone on a small world).
+    pub fn zones_along(&self, a: Point, b: Point, pad: f64) -> Vec<usize> {
         match &self.index {
             Some(index) => {
-                let mut v: Vec<usize> = index.near(a, b).collect();
+                let mut v: Vec<usize> = index.near(a, b, pad).collect();
                 v.sort_unstable();
                 v.dedup();
                 v
@@ -656,10 +638,17 @@ impl World {
         }
     }
 
+    /// The longest edge of any zone (0 without zones).
+    pub fn longest_zone_edge(&self) -> f64 {
+        self.longest_edge
+    }
+
     /// Does the closed segment `a`–`b` touch some no-fly zone?
     pub fn segment_touches_zone(&self, a: Point, b: Point) -> bool {
         match &self.index {
-            Some(index) => index.near(a, b).any(|k| self.zones[k].polygon.touches_segment(a, b)),
+            Some(index) => {
+                index.near(a, b, 0.0).any(|k| self.zones[k].polygon.touches_segment(a, b))
+            }
             None => self.zones.iter().any(|z| z.polygon.touches_segment(a, b)),
         }
     }
@@ -741,6 +730,67 @@ mod tests {
     fn unvisited_is_grey_without_symbol() {
         let m = sensor(5.0, "10").marker(false);
         assert_eq!((m.colour(), m.symbol()), ("#aaaaaa", None));
+    }
+
+    /// With more zones than [`INDEX_ZONES`], the index's answers are those
+    /// of testing every zone: which zones a segment touches (long and short,
+    /// slanted, flat, steep, single points) and which zones' boxes come
+    /// within a pad of it.
+    #[test]
+    fn the_zone_index_answers_as_every_zone_would() {
+        let mut seed = 11u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (w, h) = (CONFINEMENT.width(), CONFINEMENT.height());
+        let at = |u: f64, v: f64| Point::new(CONFINEMENT.min_x + w * u, CONFINEMENT.min_y + h * v);
+        let mut zones = Vec::new();
+        for k in 0..80 {
+            let (c, r) = (at(next(), next()), 0.002 * w + 0.03 * w * next());
+            let n = 3 + k % 6;
+            let ring: Vec<Point> = (0..n)
+                .map(|i| {
+                    let t = std::f64::consts::TAU * i as f64 / n as f64;
+                    let s = r * (0.5 + next());
+                    Point::new(c.x + s * t.cos(), c.y + s * t.sin())
+                })
+                .collect();
+            if let Ok(polygon) = Polygon::new(&ring) {
+                zones.push(NoFlyZone { name: format!("z{k}"), polygon });
+            }
+        }
+        let world = World::new(Sensor::at(&[(-3.19, 55.945)]), zones.clone(), CONFINEMENT).unwrap();
+        assert!(world.index.is_some(), "{} zones are not indexed", zones.len());
+        let (mut touching, mut fewer) = (0, 0);
+        for round in 0..3000 {
+            let a = at(next(), next());
+            let b = match round % 5 {
+                0 => a,
+                1 => Point::new(a.x + 0.3 * w * (next() - 0.5), a.y),
+                2 => Point::new(a.x, a.y + 0.3 * h * (next() - 0.5)),
+                3 => Point::new(a.x + 0.01 * w * (next() - 0.5), a.y + 0.01 * h * (next() - 0.5)),
+                _ => at(next(), next()),
+            };
+            let every = zones.iter().any(|z| z.polygon.touches_segment(a, b));
+            assert_eq!(world.segment_touches_zone(a, b), every, "{a:?}–{b:?}");
+            touching += usize::from(every);
+            let pad = 0.02 * w * next();
+            let near = world.zones_along(a, b, pad);
+            for (k, z) in zones.iter().enumerate() {
+                // The box of zone k within `pad` (each axis) of the segment:
+                // sampled along it, so only a clear meeting is asserted.
+                let (lo, hi) = (z.polygon.bbox_min(), z.polygon.bbox_max());
+                let meets = (0..=64).any(|i| {
+                    let t = i as f64 / 64.0;
+                    let p = Point::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
+                    p.x >= lo.x - pad && p.x <= hi.x + pad && p.y >= lo.y - pad && p.y <= hi.y + pad
+                });
+                assert!(!meets || near.contains(&k), "{a:?}–{b:?} pad {pad}: zone {k} missed");
+            }
+            fewer += usize::from(near.len() < zones.len());
+        }
+        assert!(touching > 300 && fewer > 1000, "{touching} touching, {fewer} narrowed");
     }
 
     #[test]

@@ -13,12 +13,14 @@
 //! distance is plain Euclidean distance in degrees (see the spec).
 
 mod area;
+mod grid;
 mod heading;
 mod plane;
 mod polygon;
 mod projection;
 
 pub use area::Area;
+pub use grid::Grid;
 pub use heading::Heading;
 pub use plane::{
     orient, point_segment_dist, segments_cross_properly, segments_intersect, Orientation, Point,

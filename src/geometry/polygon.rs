@@ -7,6 +7,7 @@
 //! test only looks at the edges near it; the decisions are the same as a
 //! scan of every edge, only faster.
 
+use super::grid::Grid;
 use super::plane::{orient, segments_intersect, Orientation, Point, Rect};
 
 /// A polygon: one outer ring and any number of holes, each stored without
@@ -401,12 +402,7 @@ pub fn ring_area2(ring: &[Point]) -> f64 {
 /// still finds every edge that can matter.
 #[derive(Clone, Debug)]
 struct EdgeIndex {
-    x0: f64,
-    y0: f64,
-    cw: f64,
-    ch: f64,
-    nx: usize,
-    ny: usize,
+    grid: Grid,
     /// CSR: `cells[start[c]..start[c + 1]]` are the edges of cell `c`.
     start: Vec<u32>,
     cells: Vec<u32>,
@@ -425,12 +421,7 @@ impl EdgeIndex {
         let cw = if w > 0.0 { w / nx as f64 } else { 1.0 };
         let ch = if h > 0.0 { h / ny as f64 } else { 1.0 };
         let mut index = EdgeIndex {
-            x0,
-            y0,
-            cw,
-            ch,
-            nx,
-            ny,
+            grid: Grid { x0, y0, cw, ch, nx, ny },
             start: Vec::new(),
             cells: Vec::new(),
             strip_start: Vec::new(),
@@ -439,9 +430,9 @@ impl EdgeIndex {
         let mut per_cell: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
         let mut per_row: Vec<Vec<u32>> = vec![Vec::new(); ny];
         for (id, &(a, b)) in edges.iter().enumerate() {
-            let (i0, i1) = (index.col(a.x.min(b.x)), index.col(a.x.max(b.x)));
-            let (j0, j1) = (index.row(a.y.min(b.y)), index.row(a.y.max(b.y)));
-            for j in j0..=j1 {
+            let (lo, hi) =
+                (Point::new(a.x.min(b.x), a.y.min(b.y)), Point::new(a.x.max(b.x), a.y.max(b.y)));
+            for (j, i0, i1) in index.grid.box_cells(lo, hi) {
                 per_row[j].push(id as u32);
                 for i in i0..=i1 {
                     per_cell[j * nx + i].push(id as u32);
@@ -463,45 +454,22 @@ impl EdgeIndex {
         index
     }
 
-    fn col(&self, x: f64) -> usize {
-        let c = ((x - self.x0) / self.cw).floor();
-        if c.is_nan() || c < 0.0 {
-            0
-        } else {
-            (c as usize).min(self.nx - 1)
-        }
-    }
-
-    fn row(&self, y: f64) -> usize {
-        let r = ((y - self.y0) / self.ch).floor();
-        if r.is_nan() || r < 0.0 {
-            0
-        } else {
-            (r as usize).min(self.ny - 1)
-        }
-    }
-
-    /// Edge ids whose cells overlap the segment's bounding box (possibly
-    /// with repeats). The cell of a coordinate is computed by a monotone
-    /// rounding, so an edge whose box overlaps the segment's box is never
-    /// missed; a hair of padding covers rounding at cell borders.
+    /// Edge ids whose cells the segment passes through (possibly with
+    /// repeats; [`Grid::segment_cells`]). The cell of a coordinate is
+    /// computed by a monotone rounding, so an edge that meets the segment
+    /// has the meeting point in its box and in a cell of the walk.
     fn near_segment(&self, a: Point, b: Point) -> impl Iterator<Item = u32> + '_ {
-        let pad_x = self.cw * 1e-9;
-        let pad_y = self.ch * 1e-9;
-        let (i0, i1) = (self.col(a.x.min(b.x) - pad_x), self.col(a.x.max(b.x) + pad_x));
-        let (j0, j1) = (self.row(a.y.min(b.y) - pad_y), self.row(a.y.max(b.y) + pad_y));
-        (j0..=j1).flat_map(move |j| {
-            (i0..=i1).flat_map(move |i| {
-                let c = j * self.nx + i;
-                self.cells[self.start[c] as usize..self.start[c + 1] as usize].iter().copied()
-            })
+        let nx = self.grid.nx;
+        self.grid.segment_cells(a, b, 0.0).flat_map(move |(j, i0, i1)| {
+            let (s, e) = (self.start[j * nx + i0] as usize, self.start[j * nx + i1 + 1] as usize);
+            self.cells[s..e].iter().copied()
         })
     }
 
     /// Edge ids whose y-extent overlaps the row of `y` (every edge that can
     /// straddle the horizontal line through `y` is among them).
     fn strip(&self, y: f64) -> &[u32] {
-        let j = self.row(y);
+        let j = self.grid.row(y);
         &self.strips[self.strip_start[j] as usize..self.strip_start[j + 1] as usize]
     }
 }

@@ -41,13 +41,22 @@ pub fn narrow_passage(world: &World, a: Point, b: Point) -> bool {
     let reach = ext + wide;
     let lo = Point::new(a.x.min(b.x) - reach, a.y.min(b.y) - reach);
     let hi = Point::new(a.x.max(b.x) + reach, a.y.max(b.y) + reach);
+    // An edge counts below if an end of it lies within `wide` of the line
+    // and the edge reaches within `reach` of the segment along it: that end
+    // is then within `wide` of the line stretched by `reach` and by the
+    // longest edge at each end, so its zone's box holds a point there.
+    let stretch = reach + world.longest_zone_edge();
+    let (from, to) = (
+        Point::new(a.x - stretch * ux, a.y - stretch * uy),
+        Point::new(b.x + stretch * ux, b.y + stretch * uy),
+    );
     // The zone edges near the line, split by side; and whether
     // some lie within `wide` of the segment itself on each side.
     let mut left: Vec<(Point, Point)> = Vec::new();
     let mut right: Vec<(Point, Point)> = Vec::new();
     let (mut left_core, mut right_core) = (false, false);
     let zones = world.zones();
-    for k in world.zones_near(lo, hi) {
+    for k in world.zones_along(from, to, wide) {
         for (p, q) in zones[k].polygon.edges() {
             if p.x.max(q.x) < lo.x
                 || p.x.min(q.x) > hi.x

@@ -1,0 +1,151 @@
+//! A uniform grid of cells over a box, for the indexes of zones (`world`)
+//! and of a polygon's edges (`geometry::polygon`): which cell a point falls
+//! in, and which cells a segment passes through.
+//!
+//! Cell numbers are clamped to the grid, so a point outside the box falls
+//! in an edge cell; an index that files each item under the cells of its
+//! bounding box (by the same rounding) therefore finds every item whose box
+//! holds a point of a query. The grid holds no items itself.
+
+use super::Point;
+
+/// `nx × ny` cells of `cw × ch` from `(x0, y0)`.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    /// The west edge of the first column.
+    pub x0: f64,
+    /// The south edge of the first row.
+    pub y0: f64,
+    /// A cell's width.
+    pub cw: f64,
+    /// A cell's height.
+    pub ch: f64,
+    /// Columns (at least one).
+    pub nx: usize,
+    /// Rows (at least one).
+    pub ny: usize,
+}
+
+/// A share of a cell's side added around a query, for rounding at cell
+/// borders (far above the doubles' rounding of a cell's position, far below
+/// a cell).
+const HAIR: f64 = 1e-7;
+
+impl Grid {
+    /// The column of `x` (clamped; 0 for NaN). Monotone in `x`.
+    pub fn col(&self, x: f64) -> usize {
+        clamp((x - self.x0) / self.cw, self.nx)
+    }
+
+    /// The row of `y` (clamped; 0 for NaN). Monotone in `y`.
+    pub fn row(&self, y: f64) -> usize {
+        clamp((y - self.y0) / self.ch, self.ny)
+    }
+
+    /// The cells of the box from `lo` to `hi`, as `(row, first column,
+    /// last column)`.
+    pub fn box_cells(&self, lo: Point, hi: Point) -> impl Iterator<Item = (usize, usize, usize)> {
+        let (i0, i1) = (self.col(lo.x), self.col(hi.x));
+        (self.row(lo.y)..=self.row(hi.y)).map(move |j| (j, i0, i1))
+    }
+
+    /// The cells within `pad` (in each axis) of the segment `a`–`b`, row by
+    /// row as `(row, first column, last column)`: every cell holding a
+    /// point within `pad` of the segment is among them (a hair more, for
+    /// rounding), and for a long slanted segment far fewer than the cells
+    /// of its bounding box.
+    pub fn segment_cells(
+        &self,
+        a: Point,
+        b: Point,
+        pad: f64,
+    ) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        let (px, py) = (pad + HAIR * self.cw, pad + HAIR * self.ch);
+        let (ylo, yhi) = (a.y.min(b.y) - py, a.y.max(b.y) + py);
+        let (dx, dy) = (b.x - a.x, b.y - a.y);
+        (self.row(ylo)..=self.row(yhi)).map(move |j| {
+            // The row's band of latitudes (unbounded at the clamped ends),
+            // widened by the pad.
+            let lo = if j == 0 { f64::NEG_INFINITY } else { self.y0 + j as f64 * self.ch - py };
+            let hi = if j + 1 == self.ny {
+                f64::INFINITY
+            } else {
+                self.y0 + (j + 1) as f64 * self.ch + py
+            };
+            // The part of the segment in the band, by its parameter.
+            let (mut t0, mut t1) = (0.0f64, 1.0f64);
+            if dy != 0.0 {
+                let (u, v) = ((lo - a.y) / dy, (hi - a.y) / dy);
+                t0 = t0.max(u.min(v));
+                t1 = t1.min(u.max(v));
+            }
+            if t0 > t1 {
+                // Only rounding puts a row of the range off the segment:
+                // take the whole span then.
+                (t0, t1) = (0.0, 1.0);
+            }
+            let (x0, x1) = (a.x + t0 * dx, a.x + t1 * dx);
+            (j, self.col(x0.min(x1) - px), self.col(x0.max(x1) + px))
+        })
+    }
+}
+
+fn clamp(c: f64, n: usize) -> usize {
+    let c = c.floor();
+    if c.is_nan() || c < 0.0 {
+        0
+    } else {
+        (c as usize).min(n - 1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every point near a segment lies in a cell the walk gives, on random
+    /// segments (long, short, steep, flat, outside the grid).
+    #[test]
+    fn the_walk_holds_every_cell_a_segment_comes_near() {
+        let g = Grid { x0: -3.2, y0: 55.9, cw: 0.001, ch: 0.0007, nx: 40, ny: 50 };
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut fewer = 0;
+        for round in 0..2000 {
+            let p = |u: f64, v: f64| Point::new(-3.21 + 0.06 * u, 55.89 + 0.055 * v);
+            let a = p(next(), next());
+            let b = match round % 4 {
+                0 => Point::new(a.x + 0.01 * (next() - 0.5), a.y), // flat
+                1 => Point::new(a.x, a.y + 0.01 * (next() - 0.5)), // steep
+                2 => Point::new(a.x + 1e-9 * next(), a.y + 0.02 * (next() - 0.5)),
+                _ => p(next(), next()),
+            };
+            let pad = if round % 3 == 0 { 0.0 } else { 0.002 * next() };
+            let cells: Vec<(usize, usize, usize)> = g.segment_cells(a, b, pad).collect();
+            let has = |i: usize, j: usize| {
+                cells.iter().any(|&(r, c0, c1)| r == j && (c0..=c1).contains(&i))
+            };
+            for k in 0..=200 {
+                let t = k as f64 / 200.0;
+                let on = Point::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
+                for (ox, oy) in [(0.0, 0.0), (pad, 0.0), (-pad, 0.0), (0.0, pad), (0.0, -pad)] {
+                    let q = Point::new(on.x + ox, on.y + oy);
+                    assert!(has(g.col(q.x), g.row(q.y)), "{a:?}–{b:?} pad {pad}: {q:?} missed");
+                }
+            }
+            let boxed: usize = g
+                .box_cells(
+                    Point::new(a.x.min(b.x) - pad, a.y.min(b.y) - pad),
+                    Point::new(a.x.max(b.x) + pad, a.y.max(b.y) + pad),
+                )
+                .map(|(_, c0, c1)| c1 - c0 + 1)
+                .sum();
+            let walked: usize = cells.iter().map(|&(_, c0, c1)| c1 - c0 + 1).sum();
+            fewer += usize::from(walked < boxed);
+        }
+        assert!(fewer > 300, "the walk beat the box on only {fewer} segments");
+    }
+}
