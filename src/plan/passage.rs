@@ -26,6 +26,13 @@ use crate::world::World;
 /// refused (the campus has none narrower), so this only takes ways out of
 /// the estimates that a flight cannot use; it decides no legality.
 pub fn narrow_passage(world: &World, a: Point, b: Point) -> bool {
+    narrow(world, a, b, false)
+}
+
+/// [`narrow_passage`]; with `every`, the way it is defined: every zone's
+/// edges gathered and every gathered edge measured (the tests hold the
+/// quick way to it).
+fn narrow(world: &World, a: Point, b: Point, every: bool) -> bool {
     let rules = world.rules();
     let l = rules.move_length();
     let wide = l * 10f64.to_radians().sin() * NARROW_MARGIN;
@@ -56,7 +63,9 @@ pub fn narrow_passage(world: &World, a: Point, b: Point) -> bool {
     let mut right: Vec<(Point, Point)> = Vec::new();
     let (mut left_core, mut right_core) = (false, false);
     let zones = world.zones();
-    for k in world.zones_along(from, to, wide) {
+    let gathered =
+        if every { (0..zones.len()).collect() } else { world.zones_along(from, to, wide) };
+    for k in gathered {
         for (p, q) in zones[k].polygon.edges() {
             if p.x.max(q.x) < lo.x
                 || p.x.min(q.x) > hi.x
@@ -102,15 +111,49 @@ pub fn narrow_passage(world: &World, a: Point, b: Point) -> bool {
     let delta = angle.min(10.0 - angle).to_radians();
     let need = l * (10f64.to_radians() - delta).sin();
     let step = need / 4.0;
+    let cap = need * NARROW_MARGIN;
+    // Each side's edges with the stretch of the line they span and their
+    // least offset from it (both lower bounds on the distance from a point
+    // of the line), by where the stretch starts.
+    let spans = |edges: &[(Point, Point)]| {
+        let mut v: Vec<(f64, f64, f64, Point, Point)> = edges
+            .iter()
+            .map(|&(p, q)| {
+                let (ap, aq) = (along(p), along(q));
+                (ap.min(aq), ap.max(aq), side(p).abs().min(side(q).abs()), p, q)
+            })
+            .collect();
+        v.sort_by(|x, y| x.0.total_cmp(&y.0));
+        v
+    };
+    let (left, right) = (spans(&left), spans(&right));
+    // The distance from `x`, the line's point at `t`, to the nearest edge of
+    // a side, where it is below `cap` (else `cap`: the width is then not
+    // narrow whatever the other side). An edge is skipped only where its
+    // bounds, with room for rounding, exceed the best so far, so the
+    // nearest distance is the one every edge would give.
+    let nearest = |edges: &[(f64, f64, f64, Point, Point)], x: Point, t: f64| {
+        if every {
+            let all = edges.iter().map(|&(_, _, _, p, q)| point_segment_dist(x, p, q));
+            return all.fold(f64::INFINITY, f64::min);
+        }
+        let mut best = cap;
+        for &(lo, hi, lateral, p, q) in edges {
+            let slack = best * (1.0 + 1e-6) + 1e-12 * l;
+            if lo - t > slack {
+                break;
+            }
+            if t - hi <= slack && lateral <= slack {
+                best = best.min(point_segment_dist(x, p, q));
+            }
+        }
+        best
+    };
     let width_at = |t: f64| {
         let x = Point::new(a.x + t * ux, a.y + t * uy);
-        let dl =
-            left.iter().map(|&(p, q)| point_segment_dist(x, p, q)).fold(f64::INFINITY, f64::min);
-        let dr =
-            right.iter().map(|&(p, q)| point_segment_dist(x, p, q)).fold(f64::INFINITY, f64::min);
-        (dl + dr, x)
+        (nearest(&left, x, t) + nearest(&right, x, t), x)
     };
-    let narrow = |w: f64| w < need * NARROW_MARGIN;
+    let narrow = |w: f64| w < cap;
     // Every narrow stretch of the segment, followed both ways along the line
     // while it stays narrow and free.
     let samples = (len / step).ceil().max(1.0) as usize;
@@ -176,3 +219,71 @@ const NARROW_FLOOR: f64 = 0.1;
 /// See [`narrow_passage`]: how far beyond a segment's ends, in moves, a
 /// narrow stretch is followed.
 const NARROW_REACH: f64 = 6.0;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Polygon;
+    use crate::world::{NoFlyZone, Sensor, CONFINEMENT};
+
+    /// The quick way (zones along the corridor, edges skipped by their
+    /// bounds) refuses exactly the passages the defining way does, on a
+    /// city of 48 blocks with random slits between them (1e-5 to 1.2e-4
+    /// wide, about the width that a 10° heading needs) and segments along
+    /// and across the streets.
+    #[test]
+    fn the_quick_way_refuses_what_every_edge_refuses() {
+        let mut seed = 5u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (x0, y0) = (-3.1915, 55.9430);
+        let mut zones = Vec::new();
+        let (mut xs, mut ys) = (vec![x0], vec![y0]);
+        for _ in 0..8 {
+            let x = *xs.last().unwrap() + 0.0004 + 1e-5 + 1.1e-4 * next();
+            xs.push(x);
+        }
+        for _ in 0..6 {
+            let y = *ys.last().unwrap() + 0.0003 + 1e-5 + 1.1e-4 * next();
+            ys.push(y);
+        }
+        for (i, &x) in xs.iter().enumerate().take(8) {
+            for (j, &y) in ys.iter().enumerate().take(6) {
+                let (w, h) = (0.0004, 0.0003);
+                let ring = [
+                    Point::new(x, y),
+                    Point::new(x + w, y + 0.00002 * next()),
+                    Point::new(x + w, y + h),
+                    Point::new(x + 0.5 * w, y + h - 0.00002 * next()),
+                    Point::new(x, y + h),
+                ];
+                let polygon = Polygon::new(&ring).unwrap();
+                zones.push(NoFlyZone { name: format!("b{i}{j}"), polygon });
+            }
+        }
+        let world = World::new(Sensor::at(&[(-3.186, 55.945)]), zones, CONFINEMENT).unwrap();
+        let (mut refused, mut tried) = (0, 0);
+        for round in 0..1500 {
+            // A street (the gap after a block column or row) and a way along
+            // or across it, a few degrees off the axis.
+            let (i, j) = ((next() * 7.0) as usize, (next() * 5.0) as usize);
+            let gx = xs[i] + 0.0004 + 0.5 * (xs[i + 1] - xs[i] - 0.0004);
+            let gy = ys[j] + 0.0003 + 0.5 * (ys[j + 1] - ys[j] - 0.0003);
+            let off = (next() - 0.5) * 12f64.to_radians();
+            let len = 0.0002 + 0.0015 * next();
+            let (a, angle) = if round % 2 == 0 {
+                (Point::new(gx, ys[j] + 0.0003 * next()), std::f64::consts::FRAC_PI_2 + off)
+            } else {
+                (Point::new(xs[i] + 0.0004 * next(), gy), off)
+            };
+            let b = Point::new(a.x + len * angle.cos(), a.y + len * angle.sin());
+            let quick = narrow_passage(&world, a, b);
+            assert_eq!(quick, narrow(&world, a, b, true), "{a:?}–{b:?}");
+            refused += usize::from(quick);
+            tried += usize::from(!world.segment_touches_zone(a, b));
+        }
+        assert!(refused > 100 && tried > 300, "{refused} refused, {tried} clear segments");
+    }
+}
