@@ -132,6 +132,9 @@ fn narrow(world: &World, a: Point, b: Point, every: bool) -> bool {
     // narrow whatever the other side). An edge is skipped only where its
     // bounds, with room for rounding, exceed the best so far, so the
     // nearest distance is the one every edge would give.
+    // Room for the rounding of the sample points' coordinates (far above
+    // it: 1e-12 of their size), besides a millionth of the distance.
+    let hair = 1e-12 * (1.0 + a.x.abs().max(a.y.abs()));
     let nearest = |edges: &[(f64, f64, f64, Point, Point)], x: Point, t: f64| {
         if every {
             let all = edges.iter().map(|&(_, _, _, p, q)| point_segment_dist(x, p, q));
@@ -139,7 +142,7 @@ fn narrow(world: &World, a: Point, b: Point, every: bool) -> bool {
         }
         let mut best = cap;
         for &(lo, hi, lateral, p, q) in edges {
-            let slack = best * (1.0 + 1e-6) + 1e-12 * l;
+            let slack = best * (1.0 + 1e-6) + hair;
             if lo - t > slack {
                 break;
             }
