@@ -7,7 +7,7 @@
 //! bounding box (by the same rounding) therefore finds every item whose box
 //! holds a point of a query. The grid holds no items itself.
 
-use super::Point;
+use super::plane::Point;
 
 /// `nx × ny` cells of `cw × ch` from `(x0, y0)`.
 #[derive(Clone, Debug)]
