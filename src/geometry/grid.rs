@@ -30,6 +30,9 @@ pub struct Grid {
 /// borders (far above the doubles' rounding of a cell's position, far below
 /// a cell).
 const HAIR: f64 = 1e-7;
+/// Added around a query too, relative to the size of its coordinates: far
+/// above their rounding (about 1e-16 of it), whatever the size of a cell.
+const ROUNDING: f64 = 1e-13;
 
 impl Grid {
     /// The column of `x` (clamped; 0 for NaN). Monotone in `x`.
@@ -60,7 +63,9 @@ impl Grid {
         b: Point,
         pad: f64,
     ) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
-        let (px, py) = (pad + HAIR * self.cw, pad + HAIR * self.ch);
+        let size = 1.0 + a.x.abs().max(b.x.abs()).max(a.y.abs()).max(b.y.abs());
+        let (px, py) =
+            (pad + HAIR * self.cw + ROUNDING * size, pad + HAIR * self.ch + ROUNDING * size);
         let (ylo, yhi) = (a.y.min(b.y) - py, a.y.max(b.y) + py);
         let (dx, dy) = (b.x - a.x, b.y - a.y);
         (self.row(ylo)..=self.row(yhi)).map(move |j| {
@@ -107,7 +112,7 @@ mod tests {
     /// segments (long, short, steep, flat, outside the grid).
     #[test]
     fn the_walk_holds_every_cell_a_segment_comes_near() {
-        let g = Grid { x0: -3.2, y0: 55.9, cw: 0.001, ch: 0.0007, nx: 40, ny: 50 };
+        let mut g = Grid { x0: -3.2, y0: 55.9, cw: 0.001, ch: 0.0007, nx: 40, ny: 50 };
         let mut seed = 7u64;
         let mut next = || {
             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -115,15 +120,23 @@ mod tests {
         };
         let mut fewer = 0;
         for round in 0..2000 {
-            let p = |u: f64, v: f64| Point::new(-3.21 + 0.06 * u, 55.89 + 0.055 * v);
+            if round == 1500 {
+                // Cells of 1e-14°, about the rounding of the coordinates:
+                // only the pad relative to their size covers it.
+                g = Grid { x0: -3.2, y0: 55.9, cw: 1e-14, ch: 1e-14, nx: 400, ny: 500 };
+            }
+            let scale = if round < 1500 { 1.0 } else { 1e-11 };
+            let p = |u: f64, v: f64| {
+                Point::new(-3.2 + scale * (0.06 * u - 0.01), 55.9 + scale * (0.055 * v - 0.01))
+            };
             let a = p(next(), next());
             let b = match round % 4 {
-                0 => Point::new(a.x + 0.01 * (next() - 0.5), a.y), // flat
-                1 => Point::new(a.x, a.y + 0.01 * (next() - 0.5)), // steep
-                2 => Point::new(a.x + 1e-9 * next(), a.y + 0.02 * (next() - 0.5)),
+                0 => Point::new(a.x + scale * 0.01 * (next() - 0.5), a.y), // flat
+                1 => Point::new(a.x, a.y + scale * 0.01 * (next() - 0.5)), // steep
+                2 => Point::new(a.x + scale * 1e-9 * next(), a.y + scale * 0.02 * (next() - 0.5)),
                 _ => p(next(), next()),
             };
-            let pad = if round % 3 == 0 { 0.0 } else { 0.002 * next() };
+            let pad = if round % 3 == 0 { 0.0 } else { scale * 0.002 * next() };
             let cells: Vec<(usize, usize, usize)> = g.segment_cells(a, b, pad).collect();
             let has = |i: usize, j: usize| {
                 cells.iter().any(|&(r, c0, c1)| r == j && (c0..=c1).contains(&i))
