@@ -676,6 +676,7 @@ impl World {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::unit_stream;
 
     fn sensor(battery: f64, reading: &str) -> Sensor {
         Sensor {
@@ -738,11 +739,7 @@ mod tests {
     /// within a pad of it.
     #[test]
     fn the_zone_index_answers_as_every_zone_would() {
-        let mut seed = 11u64;
-        let mut next = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = unit_stream(11);
         let (w, h) = (CONFINEMENT.width(), CONFINEMENT.height());
         let at = |u: f64, v: f64| Point::new(CONFINEMENT.min_x + w * u, CONFINEMENT.min_y + h * v);
         let mut zones = Vec::new();

@@ -124,14 +124,11 @@ impl PointGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::unit_stream;
 
     #[test]
     fn nearest_neighbours_match_a_brute_force_search() {
-        let mut seed = 7u64;
-        let mut next = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = unit_stream(7);
         let points: Vec<Point> =
             (0..500).map(|_| Point::new(next() * 0.03, next() * 0.01)).collect();
         let grid = PointGrid::new(&points);

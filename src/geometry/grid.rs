@@ -107,17 +107,14 @@ fn clamp(c: f64, n: usize) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::stream::unit_stream;
 
     /// Every point near a segment lies in a cell the walk gives, on random
     /// segments (long, short, steep, flat, outside the grid).
     #[test]
     fn the_walk_holds_every_cell_a_segment_comes_near() {
         let mut g = Grid { x0: -3.2, y0: 55.9, cw: 0.001, ch: 0.0007, nx: 40, ny: 50 };
-        let mut seed = 7u64;
-        let mut next = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = unit_stream(7);
         let mut fewer = 0;
         for round in 0..2000 {
             if round == 1500 {

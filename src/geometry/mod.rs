@@ -18,6 +18,8 @@ mod heading;
 mod plane;
 mod polygon;
 mod projection;
+#[cfg(test)]
+mod stream;
 
 pub use area::Area;
 pub use grid::Grid;
@@ -28,6 +30,8 @@ pub use plane::{
 };
 pub use polygon::{ring_area2, Polygon, PolygonError};
 pub use projection::Projection;
+#[cfg(test)]
+pub(crate) use stream::unit_stream;
 
 #[cfg(test)]
 mod tests;

@@ -226,6 +226,7 @@ const NARROW_REACH: f64 = 6.0;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::unit_stream;
     use crate::geometry::Polygon;
     use crate::world::{NoFlyZone, Sensor, CONFINEMENT};
 
@@ -236,11 +237,7 @@ mod tests {
     /// and across the streets.
     #[test]
     fn the_quick_way_refuses_what_every_edge_refuses() {
-        let mut seed = 5u64;
-        let mut next = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = unit_stream(5);
         let (x0, y0) = (-3.1915, 55.9430);
         let mut zones = Vec::new();
         let (mut xs, mut ys) = (vec![x0], vec![y0]);
