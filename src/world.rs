@@ -373,12 +373,17 @@ impl ZoneIndex {
     }
 
     /// Zone indices whose box may hold a point within `pad` of the segment
-    /// `a`–`b` (with repeats): those filed under the cells it passes.
+    /// `a`–`b` (with repeats): those filed under the cells it passes, from
+    /// `a`'s end (so a test that stops at the first zone touched mostly
+    /// stops at the zone beside `a`).
     fn near(&self, a: Point, b: Point, pad: f64) -> impl Iterator<Item = usize> + '_ {
         let nx = self.grid.nx;
+        let west_first = Grid::from_a(a, b);
         self.grid.segment_cells(a, b, pad).flat_map(move |(j, i0, i1)| {
             let (s, e) = (self.start[j * nx + i0] as usize, self.start[j * nx + i1 + 1] as usize);
-            self.items[s..e].iter().map(|&k| k as usize)
+            let cells = &self.items[s..e];
+            let n = cells.len();
+            (0..n).map(move |k| cells[if west_first { k } else { n - 1 - k }] as usize)
         })
     }
 }
@@ -645,11 +650,17 @@ impl World {
 
     /// Does the closed segment `a`–`b` touch some no-fly zone?
     pub fn segment_touches_zone(&self, a: Point, b: Point) -> bool {
+        self.zone_touching(a, b).is_some()
+    }
+
+    /// A no-fly zone the closed segment `a`–`b` touches, if any (with the
+    /// index, the first found walking from `a`).
+    pub fn zone_touching(&self, a: Point, b: Point) -> Option<usize> {
         match &self.index {
             Some(index) => {
-                index.near(a, b, 0.0).any(|k| self.zones[k].polygon.touches_segment(a, b))
+                index.near(a, b, 0.0).find(|&k| self.zones[k].polygon.touches_segment(a, b))
             }
-            None => self.zones.iter().any(|z| z.polygon.touches_segment(a, b)),
+            None => self.zones.iter().position(|z| z.polygon.touches_segment(a, b)),
         }
     }
 

@@ -45,6 +45,12 @@ impl Grid {
         clamp((y - self.y0) / self.ch, self.ny)
     }
 
+    /// Should a row's columns of [`Grid::segment_cells`] be taken from the
+    /// first (west) to the last, to start at `a`'s end?
+    pub fn from_a(a: Point, b: Point) -> bool {
+        a.x <= b.x
+    }
+
     /// The cells of the box from `lo` to `hi`, as `(row, first column,
     /// last column)`.
     pub fn box_cells(&self, lo: Point, hi: Point) -> impl Iterator<Item = (usize, usize, usize)> {
@@ -56,7 +62,9 @@ impl Grid {
     /// row as `(row, first column, last column)`: every cell holding a
     /// point within `pad` of the segment is among them (a hair more, for
     /// rounding), and for a long slanted segment far fewer than the cells
-    /// of its bounding box.
+    /// of its bounding box. The rows come from `a`'s end to `b`'s, so a
+    /// search that stops at the first hit finds what is nearest `a` early
+    /// ([`Grid::from_a`] tells in which order to take a row's columns).
     pub fn segment_cells(
         &self,
         a: Point,
@@ -68,7 +76,10 @@ impl Grid {
             (pad + HAIR * self.cw + ROUNDING * size, pad + HAIR * self.ch + ROUNDING * size);
         let (ylo, yhi) = (a.y.min(b.y) - py, a.y.max(b.y) + py);
         let (dx, dy) = (b.x - a.x, b.y - a.y);
-        (self.row(ylo)..=self.row(yhi)).map(move |j| {
+        let (first, last) = (self.row(ylo), self.row(yhi));
+        let up = a.y <= b.y;
+        (0..=last - first).map(move |k| {
+            let j = if up { first + k } else { last - k };
             // The row's band of latitudes (unbounded at the clamped ends),
             // widened by the pad.
             let lo = if j == 0 { f64::NEG_INFINITY } else { self.y0 + j as f64 * self.ch - py };
@@ -108,6 +119,23 @@ fn clamp(c: f64, n: usize) -> usize {
 mod tests {
     use super::*;
     use crate::geometry::stream::unit_stream;
+
+    /// The walk starts at `a`'s row and goes row by row to `b`'s, in
+    /// either direction (a search that stops at the first zone touched
+    /// relies on meeting the zones beside `a` first).
+    #[test]
+    fn the_walk_goes_from_a_to_b() {
+        let g = Grid { x0: 0.0, y0: 0.0, cw: 1.0, ch: 1.0, nx: 10, ny: 10 };
+        let mut next = unit_stream(11);
+        for _ in 0..500 {
+            let a = Point::new(10.0 * next(), 10.0 * next());
+            let b = Point::new(10.0 * next(), 10.0 * next());
+            let rows: Vec<usize> = g.segment_cells(a, b, 0.0).map(|(j, _, _)| j).collect();
+            assert_eq!(rows.first(), Some(&g.row(a.y)), "{a:?}–{b:?}");
+            assert_eq!(rows.last(), Some(&g.row(b.y)), "{a:?}–{b:?}");
+            assert!(rows.windows(2).all(|w| w[0].abs_diff(w[1]) == 1), "{a:?}–{b:?}: {rows:?}");
+        }
+    }
 
     /// Every point near a segment lies in a cell the walk gives, on random
     /// segments (long, short, steep, flat, outside the grid).

@@ -26,6 +26,7 @@ pub mod coupled;
 pub mod diskpath;
 pub mod disks;
 pub mod fallback;
+mod fields;
 pub mod graph;
 pub mod legs;
 pub mod memo;
