@@ -62,8 +62,13 @@ const RETURN_WEIGHT: f64 = 1.05;
 const LEG_EXTRA: f64 = 0.05;
 
 /// Orders with a leg of more estimated moves than this weigh every later
-/// leg by `1 + LEG_EXTRA` too (see `Estimates::new`).
-const LONG_LEG: f64 = 30.0;
+/// leg by `1 + LEG_EXTRA` too (see `Estimates::new`). Unweighted, a leg of
+/// `x` moves makes reading cost `LEG_EXTRA · x` plus up to a move of the
+/// headings' lattice more than hovering beside the sensor gains, so `x`
+/// must stay well under `1 / LEG_EXTRA` = 20: two sensors in open space
+/// were not both read with legs of 20 and 21 moves at 20, nor of 21 to 30
+/// at 30 (the test below); at 14 every length reads.
+const LONG_LEG: f64 = 14.0;
 
 /// How much of the two read ranges a leg between reads saves, in read
 /// ranges, where sensors are dense (fleet sorties, `fleet::costs`, and the
@@ -133,9 +138,9 @@ impl<'a> Estimates<'a> {
         // leg is long, reading would raise `h` by 5 % of that leg and a
         // drone hovering beside the sensor would look closer to done than
         // one that read it (seen with legs of 50 moves in a city). Such
-        // orders weigh the later legs alike. No campus leg is that long
-        // (the area's diagonal is under 30 moves), so single flights there
-        // are unchanged.
+        // orders weigh the later legs alike (see `LONG_LEG`). The campus
+        // flights of the 731 real days are unchanged by it (byte for byte
+        // at 14 as at 30 moves).
         let weight = if (1..m).any(|k| leg(k - 1, k) > LONG_LEG) { 1.0 + LEG_EXTRA } else { 1.0 };
         let mut by_x: Vec<(f64, usize)> =
             order.iter().enumerate().map(|(k, &s)| (world.sensors()[s].position.x, k)).collect();
@@ -501,6 +506,30 @@ mod tests {
             assert_eq!(steps.iter().filter(|(_, r)| r.is_some()).count(), 1);
             // Straight there and back: about 2 × 0.0066 / 0.0003 moves.
             assert!(steps.len() <= 46, "width {width}: {} moves", steps.len());
+        }
+    }
+
+    /// The same for every length of the leg after the first read, 8 to 45
+    /// moves (see `LONG_LEG`). With the threshold at 30 moves, legs of 21
+    /// to 30 left the beam hovering (a built Kotka world: 17 of 40 sortie
+    /// flights failed, 1,108 moves in 121 s; at 14, 927 moves in 29 s with
+    /// none failing); at 20, legs of 20 and 21.
+    #[test]
+    fn no_leg_length_after_a_read_stops_the_beam_reading() {
+        let area = crate::geometry::Rect { min_x: 0.0, min_y: 0.0, max_x: 0.03, max_y: 0.03 };
+        let start = Point::new(0.004, 0.008);
+        for moves in 8..=45 {
+            let b = 0.004 + moves as f64 * 0.0003;
+            let world =
+                World::new(Sensor::at(&[(0.004, 0.005), (b, 0.005)]), vec![], area).unwrap();
+            let targets = [world.sensors()[0].position, world.sensors()[1].position, start];
+            let graph = Geodesic::new(Kind::Planning, &world, &targets);
+            let order = [0, 1];
+            let est = Estimates::new(&world, &graph, &order, 2);
+            let cfg = BeamConfig { width: 6, cell: 2e-5, max_moves: MAX_MOVES };
+            let steps = search(&est, start, &cfg);
+            let reads = steps.map(|s| s.iter().filter(|(_, r)| r.is_some()).count());
+            assert_eq!(reads, Some(2), "a leg of {moves} moves after the first read");
         }
     }
 
