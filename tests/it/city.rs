@@ -295,10 +295,14 @@ fn a_built_helsinki_world_plans_legal_and_complete() {
     assert_eq!((v["legal"].as_bool(), v["complete"].as_bool()), (Some(true), Some(true)), "{v}");
 }
 
+/// The built Kotka world (150 street sensors, 829 zones, 2 depots) plans
+/// legal and complete, within 1.6 times its lower bound (927 moves against
+/// 621: 1.49; 1,108 before the beam weighed legs of 14–30 moves alike, when
+/// 17 of its 40 sortie flights hovered beside a sensor and failed).
 #[test]
 fn a_built_kotka_world_plans_legal_and_complete() {
-    if std::env::var_os("AQMAPS_KOTKA_FLEET").is_none() {
-        eprintln!("note: set AQMAPS_KOTKA_FLEET=1 to plan the built Kotka world (slow with today's planner)");
+    if !slow_tests_enabled() {
+        eprintln!("note: set AQMAPS_SLOW_TESTS=1 to plan the built Kotka world (about 30 s)");
         return;
     }
     let Some(osm) = shared("osm") else { return };
@@ -308,4 +312,9 @@ fn a_built_kotka_world_plans_legal_and_complete() {
     std::fs::write(&w, text).unwrap();
     let v = plan_and_referee(&w, &dir.path().join("plan"));
     assert_eq!((v["legal"].as_bool(), v["complete"].as_bool()), (Some(true), Some(true)), "{v}");
+    let plan: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("plan/plan.json")).unwrap()).unwrap();
+    let (moves, bound) =
+        (v["total_moves"].as_f64().unwrap(), plan["lower_bound"].as_f64().unwrap());
+    assert!(moves <= 1.6 * bound, "{moves} moves against a lower bound of {bound}");
 }
