@@ -780,7 +780,7 @@ fn fly_alone(world: &World, i: usize, cfg: &PlanConfig) -> Option<Sortie> {
         // breadth-first fallback included, only where it fails.
         let flight = match plan::plan_complete(&sub, depot, cfg) {
             Ok(Some(f)) => Some(f),
-            Ok(None) => plan::plan(&sub, depot, cfg).ok().map(|p| p.flight),
+            Ok(None) => plan::plan_unbounded(&sub, depot, cfg).ok().map(|p| p.flight),
             Err(_) => None,
         };
         let Some(flight) = flight else { continue };

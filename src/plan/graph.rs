@@ -408,6 +408,13 @@ impl Geodesic {
     /// plus the anchor's distance to it; otherwise such a target would be
     /// at an infinite distance and give the beam no direction.
     pub fn new(kind: Kind, world: &World, targets: &[Point]) -> Geodesic {
+        Geodesic::build(kind, world, targets, kind == Kind::Bound)
+    }
+
+    /// [`Geodesic::new`]; `exact` joins every pair of corners however many
+    /// there are (the bound's distances must be shortest ways), otherwise a
+    /// graph of more than [`DENSE_CORNERS`] corners joins only near ones.
+    fn build(kind: Kind, world: &World, targets: &[Point], exact: bool) -> Geodesic {
         let zones = world.zones();
         let area = world.area();
         let area_poly = match kind {
@@ -443,7 +450,7 @@ impl Geodesic {
         // Which corners each target sees directly.
         let sees: Vec<Vec<bool>> =
             targets.iter().map(|&t| verts.iter().map(|&v| clear(t, v)).collect()).collect();
-        let tv = if kind == Kind::Planning && nv > DENSE_CORNERS {
+        let tv = if !exact && nv > DENSE_CORNERS {
             let radius = SPARSE_RADIUS_MOVES * world.rules().move_length();
             sparse_fields(&verts, targets, &extra, &sees, radius, &clear)
         } else {
@@ -480,7 +487,9 @@ impl Geodesic {
             })
             .collect();
         let relaxed = (kind == Kind::Planning && tt.iter().any(|d| d.is_infinite())).then(|| {
-            let relaxed = Geodesic::new(Kind::Bound, world, raw_targets);
+            // Only an estimate here: on a city's corners (tens of
+            // thousands) all pairs would take hours.
+            let relaxed = Geodesic::build(Kind::Bound, world, raw_targets, false);
             for (d, r) in tt.iter_mut().zip(&relaxed.tt) {
                 if d.is_infinite() {
                     *d = *r;

@@ -554,6 +554,17 @@ pub fn plan_complete(
 
 /// Plans the flight for `world` from `start`.
 pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanError> {
+    let mut planned = plan_unbounded(world, start, cfg)?;
+    let read: Vec<usize> =
+        (0..world.sensors().len()).filter(|&i| planned.flight.was_read(i)).collect();
+    planned.lower_bound = Some(bound::lower_bound(world, start, &read));
+    Ok(planned)
+}
+
+/// [`plan`] without the lower bound (`lower_bound` is `None`): for a fleet
+/// sortie, whose day has a bound of its own, in a city whose tens of
+/// thousands of corners the single-flight bound's exact graph cannot take.
+pub fn plan_unbounded(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanError> {
     // Refuse a bad start before anything else.
     FlightBuilder::new(world, start)?;
     let n = world.sensors().len();
@@ -612,7 +623,5 @@ pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanE
             });
         }
     }
-    let read: Vec<usize> = (0..n).filter(|&i| flight.was_read(i)).collect();
-    let lower_bound = Some(bound::lower_bound(world, start, &read));
-    Ok(Plan { flight, warnings, lower_bound })
+    Ok(Plan { flight, warnings, lower_bound: None })
 }
