@@ -239,16 +239,23 @@ pub fn clear_in(
     b: Point,
 ) -> bool {
     match kind {
-        Kind::Planning => {
-            !world.segment_touches_zone(a, b)
-                && area.is_none_or(|p| !p.boundary_meets_segment(a, b))
-                && !narrow_passage(world, a, b)
-        }
+        Kind::Planning => !world.segment_touches_zone(a, b) && clear_of_zones_in(world, area, a, b),
         Kind::Bound => {
             let zones = world.zones();
             !world.zones_near(a, b).into_iter().any(|k| enters_deeply(&zones[k].polygon, a, b))
         }
     }
+}
+
+/// The rest of the planning rule for a segment known to touch no zone: it
+/// does not meet the area's boundary and is no passage too narrow to fly.
+fn clear_of_zones_in(
+    world: &World,
+    area: Option<&crate::geometry::Polygon>,
+    a: Point,
+    b: Point,
+) -> bool {
+    area.is_none_or(|p| !p.boundary_meets_segment(a, b)) && !narrow_passage(world, a, b)
 }
 
 /// How deep inside a zone a point must be for the bound graph to call a
@@ -627,7 +634,8 @@ impl Geodesic {
                         blockers.push(z);
                         continue;
                     }
-                    if clear_in(self.kind, world, self.area.as_deref(), centre, v) {
+                    // No zone is touched: the rest of the rule decides.
+                    if clear_of_zones_in(world, self.area.as_deref(), centre, v) {
                         best = k;
                         break;
                     }
