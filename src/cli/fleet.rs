@@ -181,6 +181,7 @@ pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
                 "repair_rounds": st.repair_rounds,
                 "sensors_moved": st.sensors_moved,
                 "singles_absorbed": st.singles_absorbed,
+                "unrouted": st.unrouted,
                 "pairs_measured": st.pairs_measured,
                 "single_sensor_sorties": plan.sorties.iter().filter(|s| s.flight.reads() == 1).count(),
                 "alone_sorties": plan.sorties.iter().filter(|s| s.alone).count(),

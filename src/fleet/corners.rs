@@ -26,6 +26,13 @@ use crate::world::World;
 /// The longest corner-to-corner hop, in moves.
 pub const RADIUS_MOVES: f64 = 12.0;
 
+/// Spots on each ring around a sensor that sees no way out (see
+/// [`Corners::sensor_access`]).
+const SPOTS: usize = 16;
+
+/// The rings those spots stand on, as shares of the read range.
+const RINGS: [f64; 2] = [0.5, 0.9];
+
 /// The corners of a world and who sees whom.
 pub struct Corners<'w> {
     world: &'w World,
@@ -34,6 +41,9 @@ pub struct Corners<'w> {
     radius: f64,
     /// Per corner: the corners it sees within the radius, with the length.
     adj: Vec<Vec<(u32, f64)>>,
+    /// Per corner: is it joined to the open city (the largest component of
+    /// the graph, or one a depot sees)? Corners in a walled yard are not.
+    open: Vec<bool>,
 }
 
 /// A point's way onto the graph: where it is measured from (the point, or
@@ -83,7 +93,7 @@ impl<'w> Corners<'w> {
             .collect();
         let radius = RADIUS_MOVES * world.rules().move_length();
         let grid = PointGrid::new(&pts);
-        let mut c = Corners { world, pts, grid, radius, adj: Vec::new() };
+        let mut c = Corners { world, pts, grid, radius, adj: Vec::new(), open: Vec::new() };
         let adj: Vec<Vec<(u32, f64)>> = (0..c.pts.len())
             .into_par_iter()
             .map(|i| {
@@ -97,7 +107,47 @@ impl<'w> Corners<'w> {
             })
             .collect();
         c.adj = adj;
+        c.open = c.open_corners();
         c
+    }
+
+    /// Labels the graph's components and marks the corners of the largest
+    /// one and of those a depot sees.
+    fn open_corners(&self) -> Vec<bool> {
+        let n = self.pts.len();
+        let mut comp = vec![u32::MAX; n];
+        let mut sizes = Vec::new();
+        let mut stack = Vec::new();
+        for s in 0..n {
+            if comp[s] != u32::MAX {
+                continue;
+            }
+            let label = sizes.len() as u32;
+            let mut size = 0usize;
+            comp[s] = label;
+            stack.push(s as u32);
+            while let Some(i) = stack.pop() {
+                size += 1;
+                for &(j, _) in &self.adj[i as usize] {
+                    if comp[j as usize] == u32::MAX {
+                        comp[j as usize] = label;
+                        stack.push(j);
+                    }
+                }
+            }
+            sizes.push(size);
+        }
+        let mut keep = vec![false; sizes.len()];
+        // The first largest, so that ties go the same way every run.
+        if let Some(big) = (0..sizes.len()).max_by_key(|&k| (sizes[k], std::cmp::Reverse(k))) {
+            keep[big] = true;
+        }
+        for d in self.world.depots() {
+            for (j, _) in self.access(d.position).sees {
+                keep[comp[j as usize] as usize] = true;
+            }
+        }
+        comp.iter().map(|&k| keep[k as usize]).collect()
     }
 
     /// Number of corners.
@@ -132,13 +182,46 @@ impl<'w> Corners<'w> {
             Some(q) => (q, q.dist(p)),
             None => (p, 0.0),
         };
-        let sees = self
-            .within(at)
+        let sees = self.sees(at);
+        Access { at, extra, sees }
+    }
+
+    /// How a sensor at `p` joins the graph: [`Corners::access`], unless
+    /// that spot has corners near it but sees none of the open city's (a
+    /// sensor in a slit too narrow to fly into, or in a walled yard). Such
+    /// a sensor is read from outside, so it is measured from the first
+    /// free spot within the read range that does (nearest ring first, then
+    /// by angle); with none, from where it stands.
+    pub fn sensor_access(&self, p: Point) -> Access {
+        let first = self.access(p);
+        let stuck = |a: &Access| !a.sees.iter().any(|&(j, _)| self.open[j as usize]);
+        if !stuck(&first) || (first.sees.is_empty() && self.within(first.at).is_empty()) {
+            return first;
+        }
+        let r = self.world.rules().read_range();
+        for ring in RINGS {
+            for k in 0..SPOTS {
+                let a = std::f64::consts::TAU * k as f64 / SPOTS as f64;
+                let q = Point::new(p.x + ring * r * a.cos(), p.y + ring * r * a.sin());
+                if !self.world.position_is_free(q) {
+                    continue;
+                }
+                let spot = Access { at: q, extra: 0.0, sees: self.sees(q) };
+                if !stuck(&spot) {
+                    return spot;
+                }
+            }
+        }
+        first
+    }
+
+    /// The corners `at` sees within the radius, with lengths.
+    fn sees(&self, at: Point) -> Vec<(u32, f64)> {
+        self.within(at)
             .into_iter()
             .filter(|&j| self.clear(at, self.pts[j as usize]))
             .map(|j| (j, at.dist(self.pts[j as usize])))
-            .collect();
-        Access { at, extra, sees }
+            .collect()
     }
 
     /// The obstacle-avoiding distance between two accesses: straight when
@@ -275,5 +358,26 @@ mod tests {
         let above = c.access(Point::new(0.005, 0.007));
         let d = c.distance(&inside, &above, 1.0).unwrap();
         assert!((d - 0.00105).abs() < 1e-4, "{d}");
+    }
+
+    #[test]
+    fn a_sensor_in_a_slit_too_narrow_to_fly_is_measured_from_a_spot_in_read_range() {
+        // Two blocks 0.00002 apart (under a tenth of a move: no heading
+        // flies it), the slit 0.002 deep; the sensor stands in it 0.00012
+        // from its mouth, readable from outside.
+        let w =
+            world(vec![square(0.002, 0.004, 0.00499, 0.006), square(0.00501, 0.004, 0.008, 0.006)]);
+        let c = Corners::new(&w);
+        let p = Point::new(0.005, 0.00588);
+        assert!(w.position_is_free(p));
+        assert!(c.sees(p).is_empty(), "no corner is reachable inside the slit");
+        assert!(c.access(p).sees.is_empty());
+        let a = c.sensor_access(p);
+        assert!(!a.sees.is_empty(), "measured from outside the slit");
+        assert!(a.at.dist(p) < w.rules().read_range(), "{:?} is out of read range", a.at);
+        assert!(w.position_is_free(a.at));
+        let open = c.access(Point::new(0.005, 0.008));
+        let d = c.distance(&a, &open, 1.0).unwrap();
+        assert!(d < 0.003, "{d}: the way goes out of the slit's mouth");
     }
 }

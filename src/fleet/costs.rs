@@ -84,7 +84,7 @@ impl<'w> Costs<'w> {
     pub fn with_model(world: &'w World, model: Model) -> Costs<'w> {
         let corners = Corners::new(world);
         let points: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
-        let access: Vec<Access> = points.par_iter().map(|&p| corners.access(p)).collect();
+        let access: Vec<Access> = points.par_iter().map(|&p| corners.sensor_access(p)).collect();
         let m = Measure { world, corners, points, access };
         let grid = PointGrid::new(&m.points);
         let near: Vec<Vec<(u32, f64)>> = (0..m.points.len())

@@ -147,6 +147,9 @@ pub struct FleetStats {
     pub pairs_measured: usize,
     /// Single-sensor sorties whose sensor another sortie took on.
     pub singles_absorbed: usize,
+    /// Sensors no depot reaches by the estimates, left out of the routes
+    /// and flown alone (before any is absorbed).
+    pub unrouted: usize,
 }
 
 /// A planned day.
@@ -522,6 +525,7 @@ pub fn plan_fleet_with(
     // later, with the full single-flight planner.
     let (routable, loners): (Vec<usize>, Vec<usize>) =
         candidates.iter().partition(|&&i| !costs.depots_of(i).is_empty());
+    stats.unrouted = loners.len();
 
     let t = Instant::now();
     let cap = knobs.cap_share * limit as f64;
