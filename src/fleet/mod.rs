@@ -246,10 +246,10 @@ fn hopeless(world: &World, i: usize) -> Option<String> {
 /// with a margin of ten moves or a sixth of the route's extent; `None` when
 /// that covers the whole area (then nothing is clipped, and a one-sortie
 /// day is planned exactly like a single flight).
-fn clip_box(world: &World, sensors: &[usize], depot: Point, widen: f64) -> Option<Rect> {
+fn clip_box(world: &World, sensors: &[usize], depot: Point) -> Option<Rect> {
     let pts = sensors.iter().map(|&i| world.sensors()[i].position).chain([depot]);
     let b = Rect::around(pts)?;
-    let margin = (10.0 * world.rules().move_length()).max(b.width().max(b.height()) / 6.0) * widen;
+    let margin = (10.0 * world.rules().move_length()).max(b.width().max(b.height()) / 6.0);
     let clip = b.expanded(margin);
     if clip.covers(&world.area().bbox()) {
         None
@@ -273,31 +273,31 @@ enum Flown {
 }
 
 /// Flies one route (its sensors in world order, so a one-route campus
-/// day is exactly the single flight) and rebuilds the flight in the full
-/// world.
+/// day is exactly the single flight) in its box and rebuilds the flight in
+/// the full world. A route that fails in its box is not flown again in a
+/// wider one: on eight worlds (three random Kotka ones, the built Kotka and
+/// Helsinki, helsinki-120, the railway square, city-400) not one of eight
+/// such retries at 2.5 times the margin read every sensor, and they were a
+/// third of the flying time on the random Kotka worlds. The repair moves the
+/// failing route's costliest sensors to other routes instead, and a sensor
+/// that ends alone is flown in a box half a sortie's reach around it.
 fn fly_route(world: &World, route: &Route, cfg: &PlanConfig) -> Result<Flown, FleetError> {
     let depot = world.depots()[route.depot].position;
     let mut sensors: Vec<usize> = route.seq.iter().map(|&s| s as usize).collect();
     sensors.sort_unstable();
     let limit = world.rules().max_moves();
-    for widen in [1.0, 2.5] {
-        let clip = clip_box(world, &sensors, depot, widen);
-        // One flight with room beyond the limit: where it fits, the beam's
-        // layers are the same as with the real limit, and where it does
-        // not, it says by how much.
-        let sub = world.restricted(&sensors, clip).with_max_moves(limit + limit / 2);
-        let planned = plan::plan_complete(&sub, depot, cfg)
-            .map_err(|e| FleetError::Internal(e.to_string()))?;
-        match planned {
-            Some(f) if f.moves().len() <= limit => {
-                return rebuild(world, depot, &f, &sensors).map(Flown::Fits)
-            }
-            Some(f) => return Ok(Flown::Over(f.moves().len())),
-            None if clip.is_none() => break,
-            None => {}
-        }
+    let clip = clip_box(world, &sensors, depot);
+    // One flight with room beyond the limit: where it fits, the beam's
+    // layers are the same as with the real limit, and where it does not,
+    // it says by how much.
+    let sub = world.restricted(&sensors, clip).with_max_moves(limit + limit / 2);
+    let planned =
+        plan::plan_complete(&sub, depot, cfg).map_err(|e| FleetError::Internal(e.to_string()))?;
+    match planned {
+        Some(f) if f.moves().len() <= limit => rebuild(world, depot, &f, &sensors).map(Flown::Fits),
+        Some(f) => Ok(Flown::Over(f.moves().len())),
+        None => Ok(Flown::Fails),
     }
-    Ok(Flown::Fails)
 }
 
 /// The flight `f` of a restricted world (sensor `k` there is `sensors[k]`
