@@ -380,4 +380,40 @@ mod tests {
         let d = c.distance(&a, &open, 1.0).unwrap();
         assert!(d < 0.003, "{d}: the way goes out of the slit's mouth");
     }
+
+    #[test]
+    fn a_sensor_in_a_walled_yard_is_measured_from_outside_its_thin_wall() {
+        // A block round a yard whose only way out is a slit 0.00002 wide in
+        // its top wall, 0.00005 thick. Inside, the slit's two corners see
+        // each other and nothing else: a component of the corner graph of
+        // its own, away from the block's outer corners.
+        let ring = [
+            (0.003, 0.003),
+            (0.007, 0.003),
+            (0.007, 0.00655),
+            (0.00501, 0.00655),
+            (0.00501, 0.0065),
+            (0.0065, 0.0065),
+            (0.0065, 0.0035),
+            (0.0035, 0.0035),
+            (0.0035, 0.0065),
+            (0.00499, 0.0065),
+            (0.00499, 0.00655),
+            (0.003, 0.00655),
+        ];
+        let pts: Vec<Point> = ring.iter().map(|&(x, y)| Point::new(x, y)).collect();
+        let block = NoFlyZone { name: "yard".into(), polygon: Polygon::new(&pts).unwrap() };
+        let w = world(vec![block]);
+        let c = Corners::new(&w);
+        let p = Point::new(0.004, 0.0064);
+        let inside = c.access(p);
+        assert!(!inside.sees.is_empty(), "it sees the yard's corners");
+        assert!(inside.sees.iter().all(|&(j, _)| !c.open[j as usize]), "and only those");
+        let outside = c.access(Point::new(0.005, 0.008));
+        assert!(c.distance(&inside, &outside, 1.0).is_none(), "no way out of the yard");
+        let a = c.sensor_access(p);
+        assert!(a.at.dist(p) < w.rules().read_range() && a.at.y > 0.00655, "{:?}", a.at);
+        let d = c.distance(&a, &outside, 1.0).unwrap();
+        assert!(d < 0.003, "{d}");
+    }
 }

@@ -627,14 +627,19 @@ pub fn plan_fleet_with(
     loners.extend(dropped);
     loners.sort_unstable();
     loners.dedup();
-    let loner_sorties: Vec<(usize, Option<Sortie>)> =
+    let loner_sorties: Vec<(usize, Option<(Sortie, bool)>)> =
         loners.par_iter().map(|&i| (i, fly_alone(world, i, &flight_cfg))).collect();
+    // Sensors that only the full planner reached, even alone.
+    let mut full_only = Vec::new();
     for (i, s) in loner_sorties {
         match s {
-            Some(mut s) => {
+            Some((mut s, full)) => {
                 let (o, b) = (costs.out(s.depot, i), costs.ret(i, s.depot));
                 s.estimate = (o + b).is_finite().then_some(o + b);
-                sorties.push(s)
+                sorties.push(s);
+                if full {
+                    full_only.push(i);
+                }
             }
             None => unreachable.push((
                 i,
@@ -644,7 +649,7 @@ pub fn plan_fleet_with(
             )),
         }
     }
-    absorb_singles(world, &costs, &mut sorties, &flight_cfg, &mut stats, progress)?;
+    absorb_singles(world, &costs, &mut sorties, &full_only, &flight_cfg, &mut stats, progress)?;
     stats.flying_seconds = t.elapsed().as_secs_f64();
     unreachable.sort_by_key(|u| u.0);
     // Number sorties by depot, then by their first read.
@@ -677,10 +682,17 @@ const ABSORB_BATCH: usize = 2;
 /// to it, [`ABSORB_BATCH`] at a time, up to [`ABSORB_TRIES`], and of the
 /// first batch where some take it, the one that adds fewest moves does.
 /// Deterministic: batches are fixed, whatever the number of threads.
+///
+/// A single in `full_only` (its sortie alone needed the full planner's
+/// breadth-first fallback) is not offered: a host's flight is planned by
+/// the order search, which found no way to it even alone. On the random
+/// Kotka world of seed 2 (README) all four offers of such a single failed,
+/// each after three to five times a fitting flight's time.
 fn absorb_singles(
     world: &World,
     costs: &Costs,
     sorties: &mut Vec<Sortie>,
+    full_only: &[usize],
     cfg: &PlanConfig,
     stats: &mut FleetStats,
     progress: &(dyn Fn(usize, usize) + Sync),
@@ -688,8 +700,12 @@ fn absorb_singles(
     let limit = world.rules().max_moves();
     let reads =
         |s: &Sortie| -> Vec<usize> { s.flight.moves().iter().filter_map(|m| m.read).collect() };
-    let mut singles: Vec<usize> =
-        sorties.iter().filter(|s| s.flight.reads() == 1).flat_map(reads).collect();
+    let mut singles: Vec<usize> = sorties
+        .iter()
+        .filter(|s| s.flight.reads() == 1)
+        .flat_map(reads)
+        .filter(|i| !full_only.contains(i))
+        .collect();
     singles.sort_unstable();
     for i in singles {
         // Still flown alone (an earlier single may have joined it).
@@ -765,8 +781,9 @@ fn estimate_along(costs: &Costs, d: usize, f: &Flight) -> Option<f64> {
 }
 
 /// A sortie for sensor `i` alone, from the nearest depots (up to three),
-/// with the full single-flight planner (breadth-first fallback included).
-fn fly_alone(world: &World, i: usize, cfg: &PlanConfig) -> Option<Sortie> {
+/// with the full single-flight planner (breadth-first fallback included);
+/// and whether the order search alone could not fly it.
+fn fly_alone(world: &World, i: usize, cfg: &PlanConfig) -> Option<(Sortie, bool)> {
     let p = world.sensors()[i].position;
     let mut depots: Vec<(f64, usize)> =
         world.depots().iter().enumerate().map(|(k, d)| (d.position.dist(p), k)).collect();
@@ -782,15 +799,16 @@ fn fly_alone(world: &World, i: usize, cfg: &PlanConfig) -> Option<Sortie> {
         let sub = world.restricted(&[i], clip);
         // The order search first (as a route is flown); the full planner,
         // breadth-first fallback included, only where it fails.
-        let flight = match plan::plan_complete(&sub, depot, cfg) {
-            Ok(Some(f)) => Some(f),
-            Ok(None) => plan::plan_unbounded(&sub, depot, cfg).ok().map(|p| p.flight),
-            Err(_) => None,
+        let (flight, full) = match plan::plan_complete(&sub, depot, cfg) {
+            Ok(Some(f)) => (Some(f), false),
+            Ok(None) => (plan::plan_unbounded(&sub, depot, cfg).ok().map(|p| p.flight), true),
+            Err(_) => (None, false),
         };
         let Some(flight) = flight else { continue };
         if flight.was_read(0) && flight.returned() {
             if let Ok(f) = rebuild(world, depot, &flight, &[i]) {
-                return Some(Sortie { depot: k, flight: f, estimate: None, alone: true });
+                let sortie = Sortie { depot: k, flight: f, estimate: None, alone: true };
+                return Some((sortie, full));
             }
         }
     }
