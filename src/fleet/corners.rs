@@ -20,11 +20,14 @@ use rustc_hash::FxHashMap;
 
 use super::grid::PointGrid;
 use crate::geometry::Point;
-use crate::plan::graph::{anchor_outside, planning_corners, INFLATE};
+use crate::plan::graph::{
+    anchor_outside, planning_corners, CornerGraph, INFLATE, SPARSE_RADIUS_MOVES,
+};
 use crate::world::World;
 
-/// The longest corner-to-corner hop, in moves.
-pub const RADIUS_MOVES: f64 = 12.0;
+/// The longest corner-to-corner hop, in moves: the single-flight
+/// planner's sparse radius, so that its planning graphs can share this one.
+pub const RADIUS_MOVES: f64 = SPARSE_RADIUS_MOVES;
 
 /// Spots on each ring around a sensor that sees no way out (see
 /// [`Corners::sensor_access`]).
@@ -148,6 +151,12 @@ impl<'w> Corners<'w> {
             }
         }
         comp.iter().map(|&k| keep[k as usize]).collect()
+    }
+
+    /// The graph as the single-flight planner's planning graphs take it
+    /// (the same corners, radius and rule).
+    pub fn graph(&self) -> CornerGraph {
+        CornerGraph::new(&self.pts, self.adj.clone(), RADIUS_MOVES)
     }
 
     /// Number of corners.
@@ -379,6 +388,45 @@ mod tests {
         let open = c.access(Point::new(0.005, 0.008));
         let d = c.distance(&a, &open, 1.0).unwrap();
         assert!(d < 0.003, "{d}: the way goes out of the slit's mouth");
+    }
+
+    #[test]
+    fn flights_in_a_clipped_box_look_the_citys_corner_pairs_up_with_the_same_distances() {
+        use crate::plan::graph::{Geodesic, Kind};
+        // 16 × 16 blocks a move apart; the box holds 400 of their corners,
+        // so its planning graph is the sparse one.
+        let mut zones = Vec::new();
+        for i in 0..16 {
+            for j in 0..16 {
+                let (x, y) = (0.0003 + 0.0006 * i as f64, 0.0003 + 0.0006 * j as f64);
+                zones.push(square(x, y, x + 0.0003, y + 0.0003));
+            }
+        }
+        let w = world(zones);
+        let c = Corners::new(&w);
+        let clip = Rect { min_x: 0.002, min_y: 0.002, max_x: 0.008, max_y: 0.008 };
+        let sub = w.restricted(&[0], Some(clip));
+        let targets: Vec<Point> =
+            [(0.00255, 0.00255), (0.00735, 0.00735), (0.00495, 0.00315), (0.00255, 0.00735)]
+                .iter()
+                .map(|&(x, y)| Point::new(x, y))
+                .collect();
+        let own = Geodesic::new(Kind::Planning, &sub, &targets);
+        let shared = Geodesic::planning_in(&sub, &targets, &c.graph());
+        let empty = CornerGraph::new(&c.pts, vec![Vec::new(); c.len()], RADIUS_MOVES);
+        let none = Geodesic::planning_in(&sub, &targets, &empty);
+        let mut bent = 0;
+        for a in 0..targets.len() {
+            for b in 0..targets.len() {
+                assert_eq!(own.between(a, b), shared.between(a, b), "{a} {b}");
+                bent += usize::from(own.between(a, b) > targets[a].dist(targets[b]) + 1e-9);
+            }
+        }
+        assert!(bent > 0, "some ways go round the blocks");
+        let looked_up = (0..targets.len())
+            .flat_map(|a| (0..targets.len()).map(move |b| (a, b)))
+            .any(|(a, b)| none.between(a, b) != own.between(a, b));
+        assert!(looked_up, "the pairs come from the shared graph");
     }
 
     #[test]

@@ -22,6 +22,7 @@ use rustc_hash::FxHashMap;
 use super::corners::{Access, Corners};
 use super::grid::PointGrid;
 use crate::geometry::Point;
+use crate::plan::graph::CornerGraph;
 use crate::world::World;
 
 /// Candidate neighbours kept per sensor.
@@ -142,6 +143,11 @@ impl<'w> Costs<'w> {
     /// Candidate neighbours of sensor `i` with their distances.
     pub fn near(&self, i: usize) -> &[(u32, f64)] {
         &self.near[i]
+    }
+
+    /// The corner graph, for the planning graphs of the sorties' flights.
+    pub fn corner_graph(&self) -> CornerGraph {
+        self.m.corners.graph()
     }
 
     /// Depots that can serve sensor `i`, nearest first, with distances.

@@ -44,6 +44,7 @@ use rayon::prelude::*;
 
 use crate::flight::{Flight, FlightBuilder};
 use crate::geometry::{Point, Rect};
+use crate::plan::graph::CornerGraph;
 use crate::plan::{self, Effort, PlanConfig};
 use crate::world::World;
 use costs::Costs;
@@ -258,6 +259,13 @@ fn clip_box(world: &World, sensors: &[usize], depot: Point) -> Option<Rect> {
     }
 }
 
+/// How sorties are flown: the single-flight planner's settings, and the
+/// city's corner graph its planning graphs look pairs up in.
+struct Flying<'a> {
+    cfg: PlanConfig,
+    shared: &'a CornerGraph,
+}
+
 /// A sensor moved out of routes that did not fit more often than this
 /// gets a sortie of its own (see `fly_until_fit`).
 const MAX_MOVES_OUT: usize = 3;
@@ -281,7 +289,7 @@ enum Flown {
 /// third of the flying time on the random Kotka worlds. The repair moves the
 /// failing route's costliest sensors to other routes instead, and a sensor
 /// that ends alone is flown in a box half a sortie's reach around it.
-fn fly_route(world: &World, route: &Route, cfg: &PlanConfig) -> Result<Flown, FleetError> {
+fn fly_route(world: &World, route: &Route, fly: &Flying) -> Result<Flown, FleetError> {
     let depot = world.depots()[route.depot].position;
     let mut sensors: Vec<usize> = route.seq.iter().map(|&s| s as usize).collect();
     sensors.sort_unstable();
@@ -291,8 +299,8 @@ fn fly_route(world: &World, route: &Route, cfg: &PlanConfig) -> Result<Flown, Fl
     // layers are the same as with the real limit, and where it does not,
     // it says by how much.
     let sub = world.restricted(&sensors, clip).with_max_moves(limit + limit / 2);
-    let planned =
-        plan::plan_complete(&sub, depot, cfg).map_err(|e| FleetError::Internal(e.to_string()))?;
+    let planned = plan::plan_complete_in(&sub, depot, &fly.cfg, Some(fly.shared))
+        .map_err(|e| FleetError::Internal(e.to_string()))?;
     match planned {
         Some(f) if f.moves().len() <= limit => rebuild(world, depot, &f, &sensors).map(Flown::Fits),
         Some(f) => Ok(Flown::Over(f.moves().len())),
@@ -327,7 +335,7 @@ fn fly_until_fit(
     world: &World,
     solver: &mut Solver,
     flown: &mut Vec<Option<Flight>>,
-    cfg: &PlanConfig,
+    fly: &Flying,
     stats: &mut FleetStats,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<usize>, FleetError> {
@@ -352,7 +360,7 @@ fn fly_until_fit(
         let results: Vec<(usize, Result<Flown, FleetError>)> = jobs
             .par_iter()
             .map(|(k, route)| {
-                let r = fly_route(world, route, cfg);
+                let r = fly_route(world, route, fly);
                 let c = counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                 progress((done_before + c).min(total), total);
                 (*k, r)
@@ -429,7 +437,7 @@ fn merge_pass(
     world: &World,
     solver: &mut Solver,
     flown: &mut [Option<Flight>],
-    cfg: &PlanConfig,
+    fly: &Flying,
     stats: &mut FleetStats,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(), FleetError> {
@@ -460,7 +468,7 @@ fn merge_pass(
             return Ok(());
         }
         let results: Vec<Result<Flown, FleetError>> =
-            tries.par_iter().map(|(_, _, r)| fly_route(world, r, cfg)).collect();
+            tries.par_iter().map(|(_, _, r)| fly_route(world, r, fly)).collect();
         stats.flights_planned += results.len();
         progress(stats.flights_planned, stats.flights_planned);
         for ((a, b, _), r) in tries.into_iter().zip(results) {
@@ -520,6 +528,9 @@ pub fn plan_fleet_with(
 
     let t = Instant::now();
     let costs = Costs::new(world);
+    // The city's corner graph, measured once for every sortie's flight.
+    let shared = costs.corner_graph();
+    let fly = Flying { cfg: flight_cfg, shared: &shared };
     stats.costs_seconds = t.elapsed().as_secs_f64();
     // Sensors no depot reaches by the estimates get a sortie of their own
     // later, with the full single-flight planner.
@@ -579,7 +590,7 @@ pub fn plan_fleet_with(
     // shorter.
     let t = Instant::now();
     let mut flown: Vec<Option<Flight>> = Vec::new();
-    let dropped = fly_until_fit(world, &mut solver, &mut flown, &flight_cfg, &mut stats, progress)?;
+    let dropped = fly_until_fit(world, &mut solver, &mut flown, &fly, &mut stats, progress)?;
     let flown_total = |flown: &[Option<Flight>]| -> usize {
         flown.iter().flatten().map(|f| f.moves().len()).sum()
     };
@@ -603,8 +614,7 @@ pub fn plan_fleet_with(
                 }
             })
             .collect();
-        let more =
-            fly_until_fit(world, &mut solver, &mut trial, &flight_cfg, &mut stats, progress)?;
+        let more = fly_until_fit(world, &mut solver, &mut trial, &fly, &mut stats, progress)?;
         if more.is_empty() && flown_total(&trial) < total_before {
             flown = trial;
         } else {
@@ -612,7 +622,7 @@ pub fn plan_fleet_with(
             flown = flown_before;
         }
     }
-    merge_pass(world, &mut solver, &mut flown, &flight_cfg, &mut stats, progress)?;
+    merge_pass(world, &mut solver, &mut flown, &fly, &mut stats, progress)?;
 
     let mut sorties: Vec<Sortie> = (0..solver.slots())
         .filter_map(|k| {
@@ -628,7 +638,7 @@ pub fn plan_fleet_with(
     loners.sort_unstable();
     loners.dedup();
     let loner_sorties: Vec<(usize, Option<(Sortie, bool)>)> =
-        loners.par_iter().map(|&i| (i, fly_alone(world, i, &flight_cfg))).collect();
+        loners.par_iter().map(|&i| (i, fly_alone(world, i, &fly))).collect();
     // Sensors that only the full planner reached, even alone.
     let mut full_only = Vec::new();
     for (i, s) in loner_sorties {
@@ -649,7 +659,7 @@ pub fn plan_fleet_with(
             )),
         }
     }
-    absorb_singles(world, &costs, &mut sorties, &full_only, &flight_cfg, &mut stats, progress)?;
+    absorb_singles(world, &costs, &mut sorties, &full_only, &fly, &mut stats, progress)?;
     stats.flying_seconds = t.elapsed().as_secs_f64();
     unreachable.sort_by_key(|u| u.0);
     // Number sorties by depot, then by their first read.
@@ -693,7 +703,7 @@ fn absorb_singles(
     costs: &Costs,
     sorties: &mut Vec<Sortie>,
     full_only: &[usize],
-    cfg: &PlanConfig,
+    fly: &Flying,
     stats: &mut FleetStats,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(), FleetError> {
@@ -741,7 +751,7 @@ fn absorb_singles(
                 })
                 .collect();
             let flown: Vec<Result<Flown, FleetError>> =
-                tries.par_iter().map(|r| fly_route(world, r, cfg)).collect();
+                tries.par_iter().map(|r| fly_route(world, r, fly)).collect();
             stats.flights_planned += flown.len();
             progress(stats.flights_planned, stats.flights_planned);
             for (&(_, k), r) in batch.iter().zip(flown) {
@@ -783,7 +793,7 @@ fn estimate_along(costs: &Costs, d: usize, f: &Flight) -> Option<f64> {
 /// A sortie for sensor `i` alone, from the nearest depots (up to three),
 /// with the full single-flight planner (breadth-first fallback included);
 /// and whether the order search alone could not fly it.
-fn fly_alone(world: &World, i: usize, cfg: &PlanConfig) -> Option<(Sortie, bool)> {
+fn fly_alone(world: &World, i: usize, fly: &Flying) -> Option<(Sortie, bool)> {
     let p = world.sensors()[i].position;
     let mut depots: Vec<(f64, usize)> =
         world.depots().iter().enumerate().map(|(k, d)| (d.position.dist(p), k)).collect();
@@ -799,9 +809,9 @@ fn fly_alone(world: &World, i: usize, cfg: &PlanConfig) -> Option<(Sortie, bool)
         let sub = world.restricted(&[i], clip);
         // The order search first (as a route is flown); the full planner,
         // breadth-first fallback included, only where it fails.
-        let (flight, full) = match plan::plan_complete(&sub, depot, cfg) {
+        let (flight, full) = match plan::plan_complete_in(&sub, depot, &fly.cfg, Some(fly.shared)) {
             Ok(Some(f)) => (Some(f), false),
-            Ok(None) => (plan::plan_unbounded(&sub, depot, cfg).ok().map(|p| p.flight), true),
+            Ok(None) => (plan::plan_unbounded(&sub, depot, &fly.cfg).ok().map(|p| p.flight), true),
             Err(_) => (None, false),
         };
         let Some(flight) = flight else { continue };

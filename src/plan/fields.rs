@@ -1,9 +1,41 @@
 //! The distance fields of the planning graph (`plan::graph`): from every
 //! target, the shortest way to each zone corner over corners that see each
 //! other, on all pairs for a small world and on a local graph for a city.
-//! Pure computation; what "see" means is the caller's (`clear`).
+//! Pure computation; what "see" means is the caller's (`clear`). A city's
+//! corner graph can be measured once ([`CornerGraph`], by the fleet) and
+//! shared by the flights planned in its clipped parts.
+
+use rustc_hash::FxHashMap;
 
 use crate::geometry::Point;
+
+/// Which corners of a world see each other by the planning rule, within
+/// [`SPARSE_RADIUS_MOVES`]: measured once for a whole city (the fleet's
+/// corner graph is this graph) and given to the planning graphs of the
+/// worlds clipped from it, which then look pairs up instead of testing
+/// them. A clipped world's corners are the city's corners in its box (its
+/// zones are the city's, whole), so a pair seen here is seen there; the
+/// answers are the whole city's, which near a box's edge also know the
+/// zones outside it. Corners it does not hold are tested as usual.
+pub struct CornerGraph {
+    at: FxHashMap<(u64, u64), u32>,
+    adj: Vec<Vec<(u32, f64)>>,
+    radius_moves: f64,
+}
+
+impl CornerGraph {
+    /// The graph of corners `pts` whose neighbours within `radius_moves`
+    /// moves are `adj` (symmetric, each with its length); the planning
+    /// graphs use it only when that is [`SPARSE_RADIUS_MOVES`].
+    pub fn new(pts: &[Point], adj: Vec<Vec<(u32, f64)>>, radius_moves: f64) -> CornerGraph {
+        let at = pts.iter().enumerate().map(|(i, p)| (key(*p), i as u32)).collect();
+        CornerGraph { at, adj, radius_moves }
+    }
+}
+
+fn key(p: Point) -> (u64, u64) {
+    (p.x.to_bits(), p.y.to_bits())
+}
 
 /// Planning graphs with more corners than this (real city blocks, not a
 /// campus) join each corner only to those within [`SPARSE_RADIUS_MOVES`]
@@ -15,7 +47,7 @@ pub(super) const DENSE_CORNERS: usize = 200;
 /// buildings, so hops of at most this many moves lose nothing an estimate
 /// needs (the fleet's corner graph uses the same radius), and the graph is
 /// built in time near-linear in the corners instead of cubic.
-pub(super) const SPARSE_RADIUS_MOVES: f64 = 12.0;
+pub const SPARSE_RADIUS_MOVES: f64 = 12.0;
 
 /// `tv[t * nv + v]`: the shortest way from target `t` to corner `v` over
 /// corners that see each other (all pairs, Floyd–Warshall).
@@ -71,34 +103,51 @@ pub(super) fn dense_fields(
     tv
 }
 
-/// [`dense_fields`] over the corners within `radius` of each other only,
-/// by one Dijkstra search per target.
-pub(super) fn sparse_fields(
+/// The sparse graph's edges: corners within `radius` of each other that
+/// see each other, looked up in `shared` where it holds both (and was
+/// measured with the same radius), tested with `clear` otherwise.
+fn sparse_adjacency(
     verts: &[Point],
-    targets: &[Point],
-    extra: &[f64],
-    sees: &[Vec<bool>],
     radius: f64,
+    shared: Option<&CornerGraph>,
     clear: &impl Fn(Point, Point) -> bool,
-) -> Vec<f64> {
-    use std::cmp::Reverse;
+) -> Vec<Vec<(u32, f64)>> {
     let nv = verts.len();
+    let shared = shared.filter(|g| g.radius_moves == SPARSE_RADIUS_MOVES);
+    // Each corner's index in `shared`, and back.
+    let global: Vec<Option<u32>> =
+        verts.iter().map(|&v| shared.and_then(|g| g.at.get(&key(v)).copied())).collect();
+    let local: FxHashMap<u32, u32> =
+        global.iter().enumerate().filter_map(|(i, g)| g.map(|g| (g, i as u32))).collect();
+    let mut adj: Vec<Vec<(u32, f64)>> = vec![Vec::new(); nv];
+    if let Some(g) = shared {
+        for (i, gi) in global.iter().enumerate() {
+            if let Some(gi) = gi {
+                adj[i] = g.adj[*gi as usize]
+                    .iter()
+                    .filter_map(|&(gj, d)| local.get(&gj).map(|&j| (j, d)))
+                    .collect();
+            }
+        }
+    }
     // Buckets of side `radius`: a corner's neighbours are in the 3 × 3
     // buckets around its own.
-    let key = |p: Point| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64);
-    let mut buckets: rustc_hash::FxHashMap<(i64, i64), Vec<u32>> = Default::default();
+    let cell = |p: Point| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64);
+    let mut buckets: FxHashMap<(i64, i64), Vec<u32>> = Default::default();
     for (i, &v) in verts.iter().enumerate() {
-        buckets.entry(key(v)).or_default().push(i as u32);
+        buckets.entry(cell(v)).or_default().push(i as u32);
     }
-    let mut adj: Vec<Vec<(u32, f64)>> = vec![Vec::new(); nv];
     for i in 0..nv {
-        let (bx, by) = key(verts[i]);
+        let (bx, by) = cell(verts[i]);
         for dx in -1..=1 {
             for dy in -1..=1 {
                 let Some(list) = buckets.get(&(bx + dx, by + dy)) else { continue };
                 for &j in list {
                     let j = j as usize;
-                    if j <= i {
+                    // Pairs the shared graph holds are done; each other
+                    // pair is tested once.
+                    let both = global[i].is_some() && global[j].is_some();
+                    if j <= i || both {
                         continue;
                     }
                     let d = verts[i].dist(verts[j]);
@@ -110,6 +159,24 @@ pub(super) fn sparse_fields(
             }
         }
     }
+    adj
+}
+
+/// [`dense_fields`] over the corners within `radius` of each other only,
+/// by one Dijkstra search per target (`radius` is [`SPARSE_RADIUS_MOVES`]
+/// in the world's moves).
+pub(super) fn sparse_fields(
+    verts: &[Point],
+    targets: &[Point],
+    extra: &[f64],
+    sees: &[Vec<bool>],
+    radius: f64,
+    shared: Option<&CornerGraph>,
+    clear: &impl Fn(Point, Point) -> bool,
+) -> Vec<f64> {
+    use std::cmp::Reverse;
+    let nv = verts.len();
+    let adj = sparse_adjacency(verts, radius, shared, clear);
     let nt = targets.len();
     let mut tv = vec![f64::INFINITY; nt * nv];
     let mut heap = std::collections::BinaryHeap::new();

@@ -13,7 +13,8 @@ use std::cell::Cell;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use super::fields::{dense_fields, sparse_fields, DENSE_CORNERS, SPARSE_RADIUS_MOVES};
+use super::fields::{dense_fields, sparse_fields, DENSE_CORNERS};
+pub use super::fields::{CornerGraph, SPARSE_RADIUS_MOVES};
 use super::passage::narrow_passage;
 use crate::geometry::{point_segment_dist, ring_area2, segments_intersect, Area, Point, Rect};
 use crate::world::{NoFlyZone, World};
@@ -415,13 +416,26 @@ impl Geodesic {
     /// plus the anchor's distance to it; otherwise such a target would be
     /// at an infinite distance and give the beam no direction.
     pub fn new(kind: Kind, world: &World, targets: &[Point]) -> Geodesic {
-        Geodesic::build(kind, world, targets, kind == Kind::Bound)
+        Geodesic::build(kind, world, targets, kind == Kind::Bound, None)
+    }
+
+    /// The planning graph of `world`, a box clipped from the city whose
+    /// corner graph is `shared`: [`Geodesic::new`], with the pairs of
+    /// corners the shared graph holds looked up instead of tested.
+    pub fn planning_in(world: &World, targets: &[Point], shared: &CornerGraph) -> Geodesic {
+        Geodesic::build(Kind::Planning, world, targets, false, Some(shared))
     }
 
     /// [`Geodesic::new`]; `exact` joins every pair of corners however many
     /// there are (the bound's distances must be shortest ways), otherwise a
     /// graph of more than [`DENSE_CORNERS`] corners joins only near ones.
-    fn build(kind: Kind, world: &World, targets: &[Point], exact: bool) -> Geodesic {
+    fn build(
+        kind: Kind,
+        world: &World,
+        targets: &[Point],
+        exact: bool,
+        shared: Option<&CornerGraph>,
+    ) -> Geodesic {
         let zones = world.zones();
         let area = world.area();
         let area_poly = match kind {
@@ -459,7 +473,7 @@ impl Geodesic {
             targets.iter().map(|&t| verts.iter().map(|&v| clear(t, v)).collect()).collect();
         let tv = if !exact && nv > DENSE_CORNERS {
             let radius = SPARSE_RADIUS_MOVES * world.rules().move_length();
-            sparse_fields(&verts, targets, &extra, &sees, radius, &clear)
+            sparse_fields(&verts, targets, &extra, &sees, radius, shared, &clear)
         } else {
             dense_fields(&verts, targets, &extra, &sees, &clear)
         };
@@ -496,7 +510,7 @@ impl Geodesic {
         let relaxed = (kind == Kind::Planning && tt.iter().any(|d| d.is_infinite())).then(|| {
             // Only an estimate here: on a city's corners (tens of
             // thousands) all pairs would take hours.
-            let relaxed = Geodesic::build(Kind::Bound, world, raw_targets, false);
+            let relaxed = Geodesic::build(Kind::Bound, world, raw_targets, false, None);
             for (d, r) in tt.iter_mut().zip(&relaxed.tt) {
                 if d.is_infinite() {
                     *d = *r;

@@ -531,6 +531,18 @@ pub fn plan_complete(
     start: Point,
     cfg: &PlanConfig,
 ) -> Result<Option<Flight>, PlanError> {
+    plan_complete_in(world, start, cfg, None)
+}
+
+/// [`plan_complete`] for a world clipped from a city whose corner graph
+/// (`shared`, [`graph::CornerGraph`]) was measured once for all its
+/// flights.
+pub fn plan_complete_in(
+    world: &World,
+    start: Point,
+    cfg: &PlanConfig,
+    shared: Option<&graph::CornerGraph>,
+) -> Result<Option<Flight>, PlanError> {
     FlightBuilder::new(world, start)?;
     let n = world.sensors().len();
     if n == 0 || n > world.rules().max_moves() {
@@ -538,7 +550,10 @@ pub fn plan_complete(
     }
     let mut targets: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
     targets.push(start);
-    let graph = Geodesic::new(Kind::Planning, world, &targets);
+    let graph = match shared {
+        Some(g) => Geodesic::planning_in(world, &targets, g),
+        None => Geodesic::new(Kind::Planning, world, &targets),
+    };
     let ctx = Ctx { world, graph: &graph, start, start_target: n };
     let all: Vec<usize> = (0..n).collect();
     let Some(steps) = portfolio(&ctx, &all, cfg.effort, cfg.seed) else {
