@@ -25,8 +25,9 @@ pub struct CornerGraph {
 
 impl CornerGraph {
     /// The graph of corners `pts` whose neighbours within `radius_moves`
-    /// moves are `adj` (symmetric, each with its length); the planning
-    /// graphs use it only when that is [`SPARSE_RADIUS_MOVES`].
+    /// moves are `adj` (each with its length; the lists are read as they
+    /// are, so they need not be symmetric); the planning graphs use it only
+    /// when that is [`SPARSE_RADIUS_MOVES`].
     pub fn new(pts: &[Point], adj: Vec<Vec<(u32, f64)>>, radius_moves: f64) -> CornerGraph {
         let at = pts.iter().enumerate().map(|(i, p)| (key(*p), i as u32)).collect();
         CornerGraph { at, adj, radius_moves }
