@@ -7,7 +7,7 @@ Positions are uniform over the extract's node extent shrunk by --edge metres, so
 inside buildings: build the world with `aqmaps world build --snap METRES` to move them out.
 This is the hard case for the fleet planner (sensors in yards, in narrow gaps, against walls),
 unlike street_sensors.py, which keeps street nodes clear of every footprint. Batteries and
-readings come from the same seeded generator (5 % low batteries with "null" or "NaN").
+readings come from street_sensors.made_up_row (5 % low batteries with "null" or "NaN").
 """
 
 import argparse
@@ -18,6 +18,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import check_city_world as C  # noqa: E402  (the same independent reader)
+from street_sensors import HEADER, made_up_row  # noqa: E402  (the same made-up batteries)
 
 
 def main():
@@ -37,17 +38,11 @@ def main():
     rng = random.Random(a.seed)
     print(f"# {a.count} made-up sensors at seeded random positions (seed {a.seed}) inside "
           f"{os.path.basename(a.extract)}'s extent")
-    print("location,lat,lon,battery,reading")
+    print(HEADER)
     for k in range(a.count):
         lon = rng.uniform(min(xs) + dlon, max(xs) - dlon)
         lat = rng.uniform(min(ys) + dlat, max(ys) - dlat)
-        if rng.random() < 0.05:
-            battery = round(rng.uniform(0, 9.9), 6)
-            reading = rng.choice(["null", "NaN"])
-        else:
-            battery = round(rng.uniform(10, 100), 6)
-            reading = f"{rng.uniform(0, 255):.2f}"
-        print(f"{a.prefix}-{k + 1:03d},{lat:.7f},{lon:.7f},{battery},{reading}")
+        print(made_up_row(rng, f"{a.prefix}-{k + 1:03d}", lat, lon))
 
 
 if __name__ == "__main__":

@@ -72,16 +72,25 @@ def main():
     rng = random.Random(a.seed)
     print(f"# {len(kept)} made-up sensors at street nodes of {os.path.basename(a.extract)}; "
           "positions © OpenStreetMap contributors (ODbL)")
-    print("location,lat,lon,battery,reading")
+    print(HEADER)
     for k, (n, _) in enumerate(kept):
         lon, lat = nodes[n]
-        if rng.random() < 0.05:
-            battery = round(rng.uniform(0, 9.9), 6)
-            reading = rng.choice(["null", "NaN"])
-        else:
-            battery = round(rng.uniform(10, 100), 6)
-            reading = f"{rng.uniform(0, 255):.2f}"
-        print(f"{a.prefix}-{k + 1:03d},{lat:.7f},{lon:.7f},{battery},{reading}")
+        print(made_up_row(rng, f"{a.prefix}-{k + 1:03d}", lat, lon))
+
+
+HEADER = "location,lat,lon,battery,reading"
+
+
+def made_up_row(rng, location, lat, lon):
+    """One CSV row with a battery and reading drawn from `rng`: 5 % of batteries below 10 %,
+    with a reading of "null" or "NaN"; the others 10-100 % with a reading in [0, 255)."""
+    if rng.random() < 0.05:
+        battery = round(rng.uniform(0, 9.9), 6)
+        reading = rng.choice(["null", "NaN"])
+    else:
+        battery = round(rng.uniform(10, 100), 6)
+        reading = f"{rng.uniform(0, 255):.2f}"
+    return f"{location},{lat:.7f},{lon:.7f},{battery},{reading}"
 
 
 if __name__ == "__main__":
