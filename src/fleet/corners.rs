@@ -155,8 +155,8 @@ impl<'w> Corners<'w> {
 
     /// The graph as the single-flight planner's planning graphs take it
     /// (the same corners, radius and rule).
-    pub fn graph(&self) -> CornerGraph {
-        CornerGraph::new(&self.pts, self.adj.clone(), RADIUS_MOVES)
+    pub fn graph(&self) -> CornerGraph<'_> {
+        CornerGraph::new(&self.pts, &self.adj, RADIUS_MOVES)
     }
 
     /// Number of corners.
@@ -413,7 +413,8 @@ mod tests {
                 .collect();
         let own = Geodesic::new(Kind::Planning, &sub, &targets);
         let shared = Geodesic::planning_in(&sub, &targets, &c.graph());
-        let empty = CornerGraph::new(&c.pts, vec![Vec::new(); c.len()], RADIUS_MOVES);
+        let nothing = vec![Vec::new(); c.len()];
+        let empty = CornerGraph::new(&c.pts, &nothing, RADIUS_MOVES);
         let none = Geodesic::planning_in(&sub, &targets, &empty);
         let mut bent = 0;
         for a in 0..targets.len() {

@@ -146,7 +146,7 @@ impl<'w> Costs<'w> {
     }
 
     /// The corner graph, for the planning graphs of the sorties' flights.
-    pub fn corner_graph(&self) -> CornerGraph {
+    pub fn corner_graph(&self) -> CornerGraph<'_> {
         self.m.corners.graph()
     }
 

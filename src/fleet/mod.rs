@@ -263,7 +263,7 @@ fn clip_box(world: &World, sensors: &[usize], depot: Point) -> Option<Rect> {
 /// city's corner graph its planning graphs look pairs up in.
 struct Flying<'a> {
     cfg: PlanConfig,
-    shared: &'a CornerGraph,
+    shared: &'a CornerGraph<'a>,
 }
 
 /// A sensor moved out of routes that did not fit more often than this

@@ -17,18 +17,18 @@ use crate::geometry::Point;
 /// zones are the city's, whole), so a pair seen here is seen there; the
 /// answers are the whole city's, which near a box's edge also know the
 /// zones outside it. Corners it does not hold are tested as usual.
-pub struct CornerGraph {
+pub struct CornerGraph<'a> {
     at: FxHashMap<(u64, u64), u32>,
-    adj: Vec<Vec<(u32, f64)>>,
+    adj: &'a [Vec<(u32, f64)>],
     radius_moves: f64,
 }
 
-impl CornerGraph {
+impl<'a> CornerGraph<'a> {
     /// The graph of corners `pts` whose neighbours within `radius_moves`
     /// moves are `adj` (each with its length; the lists are read as they
     /// are, so they need not be symmetric); the planning graphs use it only
     /// when that is [`SPARSE_RADIUS_MOVES`].
-    pub fn new(pts: &[Point], adj: Vec<Vec<(u32, f64)>>, radius_moves: f64) -> CornerGraph {
+    pub fn new(pts: &[Point], adj: &'a [Vec<(u32, f64)>], radius_moves: f64) -> CornerGraph<'a> {
         let at = pts.iter().enumerate().map(|(i, p)| (key(*p), i as u32)).collect();
         CornerGraph { at, adj, radius_moves }
     }
