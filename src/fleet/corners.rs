@@ -59,6 +59,9 @@ pub struct Access {
     pub extra: f64,
     /// Corners it sees within the radius, with lengths.
     pub sees: Vec<(u32, f64)>,
+    /// Seen along streets narrower than the planning rule flies (see
+    /// [`Corners::sensor_access`]): the order search may find no way there.
+    pub narrow: bool,
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -178,10 +181,15 @@ impl<'w> Corners<'w> {
 
     /// Is the segment clear by the planning rule?
     pub fn clear(&self, a: Point, b: Point) -> bool {
+        self.clear_of_walls(a, b) && !crate::plan::passage::narrow_passage(self.world, a, b)
+    }
+
+    /// Does the segment touch no zone and not the area's boundary? (The
+    /// planning rule without its narrow-passage test.)
+    fn clear_of_walls(&self, a: Point, b: Point) -> bool {
         let w = self.world;
         !w.segment_touches_zone(a, b)
             && w.area().polygon_part().is_none_or(|p| !p.boundary_meets_segment(a, b))
-            && !crate::plan::passage::narrow_passage(w, a, b)
     }
 
     /// How `p` joins the graph.
@@ -192,7 +200,7 @@ impl<'w> Corners<'w> {
             None => (p, 0.0),
         };
         let sees = self.sees(at);
-        Access { at, extra, sees }
+        Access { at, extra, sees, narrow: false }
     }
 
     /// How a sensor at `p` joins the graph: [`Corners::access`], unless
@@ -200,7 +208,12 @@ impl<'w> Corners<'w> {
     /// sensor in a slit too narrow to fly into, or in a walled yard). Such
     /// a sensor is read from outside, so it is measured from the first
     /// free spot within the read range that does (nearest ring first, then
-    /// by angle); with none, from where it stands.
+    /// by angle). With none (a sensor whose whole read disk lies in streets
+    /// narrower than the planning rule lets a way through), it is measured
+    /// along such streets: from where it stands, to the open corners it
+    /// sees past walls alone. The flights, not this estimate, find whether
+    /// and how such a sensor is read; without any of these it is measured
+    /// from where it stands (and has no way to the open city).
     pub fn sensor_access(&self, p: Point) -> Access {
         let first = self.access(p);
         let stuck = |a: &Access| !a.sees.iter().any(|&(j, _)| self.open[j as usize]);
@@ -215,11 +228,15 @@ impl<'w> Corners<'w> {
                 if !self.world.position_is_free(q) {
                     continue;
                 }
-                let spot = Access { at: q, extra: 0.0, sees: self.sees(q) };
+                let spot = Access { at: q, extra: 0.0, sees: self.sees(q), narrow: false };
                 if !stuck(&spot) {
                     return spot;
                 }
             }
+        }
+        let narrow = Access { sees: self.sees_past_walls(first.at), narrow: true, ..first.clone() };
+        if !stuck(&narrow) {
+            return narrow;
         }
         first
     }
@@ -229,6 +246,15 @@ impl<'w> Corners<'w> {
         self.within(at)
             .into_iter()
             .filter(|&j| self.clear(at, self.pts[j as usize]))
+            .map(|j| (j, at.dist(self.pts[j as usize])))
+            .collect()
+    }
+
+    /// [`Corners::sees`] by walls alone (narrow passages let through).
+    fn sees_past_walls(&self, at: Point) -> Vec<(u32, f64)> {
+        self.within(at)
+            .into_iter()
+            .filter(|&j| self.clear_of_walls(at, self.pts[j as usize]))
             .map(|j| (j, at.dist(self.pts[j as usize])))
             .collect()
     }
@@ -388,6 +414,25 @@ mod tests {
         let open = c.access(Point::new(0.005, 0.008));
         let d = c.distance(&a, &open, 1.0).unwrap();
         assert!(d < 0.003, "{d}: the way goes out of the slit's mouth");
+    }
+
+    #[test]
+    fn a_sensor_whose_read_disk_lies_in_a_narrow_street_is_measured_along_it() {
+        // The same slit, the sensor in its middle, 0.001 from either mouth:
+        // no free spot within read range sees out by the planning rule.
+        let w =
+            world(vec![square(0.002, 0.004, 0.00499, 0.006), square(0.00501, 0.004, 0.008, 0.006)]);
+        let c = Corners::new(&w);
+        let p = Point::new(0.005, 0.005);
+        let a = c.sensor_access(p);
+        assert!(a.narrow, "measured along the slit");
+        assert_eq!(a.at, p);
+        assert!(a.sees.iter().any(|&(j, _)| c.open[j as usize]), "it sees a mouth's corners");
+        let open = c.access(Point::new(0.005, 0.008));
+        let d = c.distance(&a, &open, 1.0).unwrap();
+        assert!(d > 0.003 - 1e-4 && d < 0.0032, "{d}: out of the mouth and up");
+        // The earlier slit sensor, near a mouth, is read from outside.
+        assert!(!c.sensor_access(Point::new(0.005, 0.00588)).narrow);
     }
 
     #[test]

@@ -17,7 +17,7 @@
 use std::cell::RefCell;
 
 use rayon::prelude::*;
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::corners::{Access, Corners};
 use super::grid::PointGrid;
@@ -70,6 +70,9 @@ pub struct Costs<'w> {
     /// Per sensor: the depots that can serve it (depot, distance), nearest first.
     depots: Vec<Vec<(u32, f64)>>,
     cache: RefCell<FxHashMap<(u32, u32), f64>>,
+    /// Cached pairs whose distance is a guess (no way was searched far
+    /// enough to find one): see [`Costs::settle`].
+    guessed: RefCell<FxHashSet<(u32, u32)>>,
     model: Model,
 }
 
@@ -94,7 +97,7 @@ impl<'w> Costs<'w> {
                 let mut row: Vec<(u32, f64)> = grid
                     .nearest(&m.points, m.points[i], NEIGHBOURS, Some(i))
                     .into_iter()
-                    .map(|j| (j, m.measure(i, j as usize, true)))
+                    .map(|j| (j, m.measure(i, j as usize, true).0))
                     .filter(|(_, d)| d.is_finite())
                     .collect();
                 row.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
@@ -108,7 +111,8 @@ impl<'w> Costs<'w> {
             }
         }
         let depots = m.depot_distances(&grid);
-        Costs { world, m, near, depots, cache: RefCell::new(cache), model }
+        let guessed = RefCell::new(FxHashSet::default());
+        Costs { world, m, near, depots, cache: RefCell::new(cache), guessed, model }
     }
 
     /// The world the costs are for.
@@ -135,9 +139,44 @@ impl<'w> Costs<'w> {
         if let Some(&d) = self.cache.borrow().get(&key(i, j)) {
             return d;
         }
-        let d = self.m.measure(i, j, false);
+        let (d, found) = self.m.measure(i, j, false);
         self.cache.borrow_mut().insert(key(i, j), d);
+        if !found {
+            self.guessed.borrow_mut().insert(key(i, j));
+        }
         d
+    }
+
+    /// Measures again, searching as far as a whole sortie flies, every
+    /// pair next to each other in `routes` whose distance was only a guess
+    /// (an on-demand pair is searched up to one and a half times its
+    /// straight distance, then guessed at twice that: a block's walls can
+    /// make the way much longer). Returns how many distances changed; the
+    /// routes' costs must then be priced again.
+    pub fn settle<'r>(&self, routes: impl IntoIterator<Item = &'r [u32]>) -> usize {
+        let far = self.world.rules().max_moves() as f64 * self.world.rules().move_length();
+        let mut changed = 0;
+        for seq in routes {
+            for w in seq.windows(2) {
+                let k = key(w[0] as usize, w[1] as usize);
+                if !self.guessed.borrow_mut().remove(&k) {
+                    continue;
+                }
+                let (a, b) = (&self.m.access[w[0] as usize], &self.m.access[w[1] as usize]);
+                let d = self.m.corners.distance(a, b, far).unwrap_or(f64::INFINITY);
+                let old = self.cache.borrow_mut().insert(k, d);
+                if old.is_none_or(|o| (o - d).abs() > 1e-12) {
+                    changed += 1;
+                }
+            }
+        }
+        changed
+    }
+
+    /// Is sensor `i` measured along streets narrower than the planning
+    /// rule flies ([`Corners::sensor_access`])?
+    pub fn narrow(&self, i: usize) -> bool {
+        self.m.access[i].narrow
     }
 
     /// Candidate neighbours of sensor `i` with their distances.
@@ -258,16 +297,19 @@ impl Measure<'_> {
     /// up to one and a half times plus four moves, and a longer way counts
     /// as twice the straight distance: such pairs are priced by the search
     /// far more often than they end up next to each other.
-    fn measure(&self, i: usize, j: usize, thorough: bool) -> f64 {
+    /// With it, whether a way was found (else the distance is a guess).
+    fn measure(&self, i: usize, j: usize, thorough: bool) -> (f64, bool) {
         let (a, b) = (&self.access[i], &self.access[j]);
         let straight = self.points[i].dist(self.points[j]);
         let l = self.world.rules().move_length();
-        if thorough {
-            let limit = 3.0 * straight + 20.0 * l;
-            self.corners.distance(a, b, limit).unwrap_or(f64::INFINITY)
+        let (limit, guess) = if thorough {
+            (3.0 * straight + 20.0 * l, f64::INFINITY)
         } else {
-            let limit = 1.5 * straight + 4.0 * l;
-            self.corners.distance(a, b, limit).unwrap_or(2.0 * straight)
+            (1.5 * straight + 4.0 * l, 2.0 * straight)
+        };
+        match self.corners.distance(a, b, limit) {
+            Some(d) => (d, true),
+            None => (guess, thorough),
         }
     }
 }
@@ -283,6 +325,50 @@ fn key(i: usize, j: usize) -> (u32, u32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Two groups of 18 sensors, one each side of a wall 0.004 long: the
+    /// two sensors facing each other across it, 0.001 apart, are not each
+    /// other's candidates, so their distance is first a guess (twice the
+    /// straight one), and settling it measures the way round the wall.
+    #[test]
+    fn a_guessed_leg_that_a_route_uses_is_measured_round_the_wall() {
+        use crate::geometry::{Polygon, Rect};
+        use crate::world::{NoFlyZone, Reading, Sensor};
+        let sensor = |k: usize, x: f64, y: f64| Sensor {
+            location: format!("s.{k}.x"),
+            position: Point::new(x, y),
+            battery: 50.0,
+            reading: Reading::Value(1.0),
+        };
+        let mut sensors = vec![sensor(0, 0.0045, 0.005), sensor(1, 0.0055, 0.005)];
+        for k in 0..17 {
+            let y = 0.0042 + 0.0001 * k as f64;
+            sensors.push(sensor(2 + 2 * k, 0.0041, y));
+            sensors.push(sensor(3 + 2 * k, 0.0059, y));
+        }
+        let wall = Polygon::new(&[
+            Point::new(0.0049, 0.003),
+            Point::new(0.0051, 0.003),
+            Point::new(0.0051, 0.007),
+            Point::new(0.0049, 0.007),
+        ])
+        .unwrap();
+        let zones = vec![NoFlyZone { name: "wall".into(), polygon: wall }];
+        let area = Rect { min_x: 0.0, min_y: 0.0, max_x: 0.01, max_y: 0.01 };
+        let world = World::new(sensors, zones, area).unwrap();
+        let costs = Costs::new(&world);
+        assert!(costs.near(0).iter().all(|&(j, _)| j != 1), "not candidates");
+        let guess = costs.dist(0, 1);
+        assert!((guess - 0.002).abs() < 1e-12, "{guess}: twice the straight distance");
+        assert_eq!(costs.settle([&[0u32, 1][..]]), 1);
+        let round = costs.dist(0, 1);
+        // Up past the wall's end and down again.
+        let expected = 2.0 * 0.0004f64.hypot(0.002) + 0.0002;
+        assert!(round >= expected - 1e-9 && round < expected + 1e-4, "{round} vs {expected}");
+        assert_eq!(costs.settle([&[0u32, 1][..]]), 0, "measured once");
+        // A pair measured for real is left alone.
+        assert_eq!(costs.settle([&[0u32, 2][..]]), 0);
+    }
 
     #[test]
     fn relaxed_estimates_are_whole_moves_and_never_above_the_calibrated_ones() {

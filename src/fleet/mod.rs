@@ -259,6 +259,35 @@ fn clip_box(world: &World, sensors: &[usize], depot: Point) -> Option<Rect> {
     }
 }
 
+/// At most this many rounds of [`settle`].
+const SETTLE_ROUNDS: usize = 6;
+
+/// Measures exactly the legs the routes use whose costs were guesses
+/// ([`Costs::settle`]) and, where that changed a cost, searches again
+/// from the routes as they are (`rounds` of ruin and recreate), until the
+/// routes use no guessed leg or [`SETTLE_ROUNDS`] are done. Returns the
+/// sensors that no route could keep.
+fn settle(
+    costs: &Costs,
+    solver: &mut Solver,
+    routable: &[usize],
+    rounds: usize,
+    removed: usize,
+) -> Vec<usize> {
+    let mut lost = Vec::new();
+    for _ in 0..SETTLE_ROUNDS {
+        let routes = solver.routes();
+        if costs.settle(routes.iter().map(|r| &r.seq[..])) == 0 {
+            break;
+        }
+        lost.extend(solver.reprice());
+        solver.local_search(routable);
+        solver.iterate(rounds, removed);
+        solver.local_search(routable);
+    }
+    lost
+}
+
 /// How sorties are flown: the single-flight planner's settings, and the
 /// city's corner graph its planning graphs look pairs up in.
 struct Flying<'a> {
@@ -379,31 +408,38 @@ fn fly_until_fit(
                     continue;
                 }
                 Flown::Over(m) => m as f64,
-                Flown::Fails => 1.3 * limit,
+                Flown::Fails => {
+                    // A sensor measured along streets the planning rule
+                    // does not fly is the likely reason: it gets a sortie
+                    // of its own (the full planner's fallback), the rest
+                    // of the route flies again as it is.
+                    let route = solver.route_at(k);
+                    let narrow: Vec<usize> = route
+                        .seq
+                        .iter()
+                        .map(|&s| s as usize)
+                        .filter(|&s| solver.costs().narrow(s))
+                        .collect();
+                    if !narrow.is_empty() && narrow.len() < route.seq.len() {
+                        for s in narrow {
+                            solver.remove(s);
+                            dropped.push(s);
+                        }
+                        continue;
+                    }
+                    1.3 * limit
+                }
             };
             // Shrink the route until its estimate fits its own calibrated
             // cap, taking the sensors out whose removal saves most.
             let new_cap = est * limit / over * 0.99;
             solver.set_cap(k, new_cap);
-            loop {
-                let route = solver.route_at(k);
-                if route.seq.len() <= 1 || solver.cost_at(k) <= new_cap {
-                    if route.seq.len() == 1 && solver.cost_at(k) > new_cap {
-                        // One sensor that cannot be flown: a loner.
-                        solver.remove(route.seq[0] as usize);
-                        dropped.push(route.seq[0] as usize);
-                    }
-                    break;
-                }
-                let worst = route
-                    .seq
-                    .iter()
-                    .map(|&s| (s as usize, solver.removal_gain(s as usize)))
-                    .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))
-                    .map(|(s, _)| s)
-                    .expect("a route with sensors");
-                solver.remove(worst);
-                pending.push(worst);
+            pending.extend(solver.shrink(k, new_cap));
+            let route = solver.route_at(k);
+            if route.seq.len() == 1 && solver.cost_at(k) > new_cap {
+                // One sensor that cannot be flown: a loner.
+                solver.remove(route.seq[0] as usize);
+                dropped.push(route.seq[0] as usize);
             }
         }
         stats.sensors_moved += pending.len();
@@ -549,6 +585,7 @@ pub fn plan_fleet_with(
             solver.local_search(&routable);
             solver.iterate(rounds, knobs.removed);
             solver.local_search(&routable);
+            loners.extend(settle(&costs, &mut solver, &routable, rounds / 4, knobs.removed));
             knobs.passes
         }
         Some(routes) => {
@@ -602,6 +639,7 @@ pub fn plan_fleet_with(
         solver.reseed(cfg.seed ^ (pass as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         solver.iterate(rounds / 2, knobs.removed);
         solver.local_search(&routable);
+        let lost = settle(&costs, &mut solver, &routable, rounds / 4, knobs.removed);
         stats.routing_seconds += t2.elapsed().as_secs_f64();
         // Routes that changed must be flown again.
         let mut trial: Vec<Option<Flight>> = (0..solver.slots())
@@ -615,7 +653,7 @@ pub fn plan_fleet_with(
             })
             .collect();
         let more = fly_until_fit(world, &mut solver, &mut trial, &fly, &mut stats, progress)?;
-        if more.is_empty() && flown_total(&trial) < total_before {
+        if lost.is_empty() && more.is_empty() && flown_total(&trial) < total_before {
             flown = trial;
         } else {
             solver.restore(&before);

@@ -142,6 +142,11 @@ impl<'a, 'w> Solver<'a, 'w> {
         out
     }
 
+    /// The costs the routes are priced with.
+    pub fn costs(&self) -> &'a Costs<'w> {
+        self.costs
+    }
+
     /// Total estimated cost.
     pub fn total(&self) -> f64 {
         self.routes.iter().map(|r| r.cost).sum()
@@ -215,6 +220,42 @@ impl<'a, 'w> Solver<'a, 'w> {
         let mut seq = route.seq.clone();
         seq.remove(i);
         route.cost - self.live(route.depot, seq).cost
+    }
+
+    /// Prices every route again (after [`Costs::settle`] changed costs);
+    /// a route now over its cap gives up the sensors whose removal saves
+    /// most until it fits, and they go where they cost least. Returns the
+    /// sensors no route could take.
+    pub fn reprice(&mut self) -> Vec<usize> {
+        for k in 0..self.routes.len() {
+            let seq = std::mem::take(&mut self.routes[k].seq);
+            self.routes[k] = self.live(self.routes[k].depot, seq);
+        }
+        let mut out = Vec::new();
+        for k in 0..self.routes.len() {
+            out.extend(self.shrink(k, self.cap_of(k) + EPS));
+        }
+        out.sort_unstable();
+        out.retain(|&u| self.insert_cheapest(u).is_none());
+        out
+    }
+
+    /// Takes the sensors whose removal saves most out of slot `k` until
+    /// its cost is within `cap` or one sensor is left; returns them.
+    pub fn shrink(&mut self, k: usize, cap: f64) -> Vec<usize> {
+        let mut out = Vec::new();
+        while self.routes[k].seq.len() > 1 && self.routes[k].cost > cap {
+            let worst = self.routes[k]
+                .seq
+                .iter()
+                .map(|&s| (s as usize, self.removal_gain(s as usize)))
+                .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))
+                .map(|(s, _)| s)
+                .expect("a route with sensors");
+            self.remove(worst);
+            out.push(worst);
+        }
+        out
     }
 
     /// Replaces the state with `routes` (each must fit the cap and every
@@ -892,78 +933,4 @@ fn runs(r: usize, order: &[usize]) -> Vec<Piece> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::generate::{generate_city, CityParams};
-
-    fn solve(world: &crate::world::World, seed: u64, cap: f64) -> (Vec<Route>, f64, f64) {
-        let costs = Costs::new(world);
-        let sensors: Vec<usize> =
-            (0..world.sensors().len()).filter(|&i| !costs.depots_of(i).is_empty()).collect();
-        let mut s = Solver::new(&costs, &sensors, cap, seed);
-        s.construct(&sensors);
-        let built = s.total();
-        s.local_search(&sensors);
-        let searched = s.total();
-        assert!(searched <= built + 1e-9, "local search made it worse: {built} -> {searched}");
-        s.iterate(20 * sensors.len(), 10);
-        s.local_search(&sensors);
-        assert!(s.total() <= searched + 1e-9, "the annealing kept a worse best");
-        // Every routable sensor once, every route within the cap, costs true.
-        let routes = s.routes();
-        let mut seen = vec![0; world.sensors().len()];
-        for (k, r) in routes.iter().enumerate() {
-            for &u in &r.seq {
-                seen[u as usize] += 1;
-                assert!(
-                    costs.depot_dist(r.depot, u as usize).is_some(),
-                    "route {k}: depot cannot serve {u}"
-                );
-            }
-        }
-        for &u in &sensors {
-            assert_eq!(seen[u], 1, "sensor {u} routed {} times", seen[u]);
-        }
-        for k in 0..s.slots() {
-            if !s.route_at(k).seq.is_empty() {
-                assert!(
-                    s.cost_at(k) <= cap + 1e-6,
-                    "slot {k}: {} over the cap {cap}",
-                    s.cost_at(k)
-                );
-                let fresh = s.live(s.route_at(k).depot, s.route_at(k).seq.clone()).cost;
-                assert!((fresh - s.cost_at(k)).abs() < 1e-6, "slot {k}: stale cost");
-            }
-        }
-        (routes, built, s.total())
-    }
-
-    #[test]
-    fn routing_covers_every_sensor_once_within_the_cap_and_repeats_exactly() {
-        let world = generate_city(&CityParams { depots: Some(3), ..CityParams::new(120, 4) });
-        let (a, built, total) = solve(&world, 7, 60.0);
-        assert!(a.len() >= 2, "a 60-move cap needs several routes");
-        assert!(total < built, "the search improved nothing: {built} -> {total}");
-        let (b, _, _) = solve(&world, 7, 60.0);
-        assert_eq!(a, b, "same costs and seed, other routes");
-    }
-
-    #[test]
-    fn a_snapshot_restores_routes_and_caps() {
-        let world = generate_city(&CityParams { depots: Some(2), ..CityParams::new(40, 2) });
-        let costs = Costs::new(&world);
-        let sensors: Vec<usize> = (0..world.sensors().len()).collect();
-        let mut s = Solver::new(&costs, &sensors, 100.0, 1);
-        s.construct(&sensors);
-        let before = s.snapshot();
-        let routes = s.routes();
-        let u = routes[0].seq[0] as usize;
-        let slot = s.position(u).unwrap().0;
-        s.set_cap(slot, 1.0);
-        s.remove(u);
-        assert!(s.position(u).is_none());
-        s.restore(&before);
-        assert_eq!(s.routes(), routes);
-        assert!(s.position(u).is_some());
-    }
-}
+mod tests;

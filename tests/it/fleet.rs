@@ -395,9 +395,11 @@ proptest! {
 /// © OpenStreetMap contributors): the railway square of central Helsinki,
 /// walled in by merged blocks with slits a line passes but 10° headings do
 /// not. Every sensor is read, both checkers agree, and the plan is within
-/// 2.2 × its proven lower bound (204 moves in 3 sorties against 97 when
-/// written; before issue 22's passage test the estimates sent flights into
-/// the slits and the day flew 609 moves in 12 sorties, 11 of one sensor).
+/// 1.6 × its proven lower bound (144 moves in one sortie against 97; 169
+/// in 2 sorties before its sensor in a narrow street had an estimate, so
+/// that no route took it; 204 in 3 when the test was written; before issue
+/// 22's passage test the estimates sent flights into the slits and the day
+/// flew 609 moves in 12 sorties, 11 of one sensor).
 #[test]
 fn a_real_city_square_reads_every_sensor_within_a_factor_of_its_bound() {
     if !slow_tests_enabled() {
@@ -417,7 +419,7 @@ fn a_real_city_square_reads_every_sensor_within_a_factor_of_its_bound() {
     assert_eq!(plan["sensors_read"], plan["sensors"]);
     let total = plan["total_moves"].as_f64().unwrap();
     let bound = plan["lower_bound"].as_f64().unwrap();
-    assert!(total <= 2.2 * bound, "{total} moves against a lower bound of {bound}");
+    assert!(total <= 1.6 * bound, "{total} moves against a lower bound of {bound}");
     // No sortie reads a single sensor that another sortie could carry: for
     // each such sensor and every other sortie, one flight of both (flown
     // here by the single-flight planner, from that sortie's depot, in the
