@@ -37,9 +37,12 @@
 //!    `Σ_{i∈S, j∉S} x_ij ≥ 1` added while the current solution breaks one.
 //!    The read order of any flight is a feasible 0/1 point of it with the
 //!    objective of step 3, so the LP optimum (with any subset of the cuts) is
-//!    at most that minimum. The LP solver meets each row within `1e-7`; the
-//!    bound subtracts [`LP_MARGIN`] from its optimum before rounding up
-//!    (moves are whole).
+//!    at most that minimum. When the model reads the same either way round
+//!    but for a constant (the campus rules: [`Model::symmetric_shift`]) the
+//!    same LP is written on edges instead of arcs, with the same optimum in
+//!    half the rows and columns ([`lp_undirected`]). The LP solver meets
+//!    each row within `1e-7`; the bound subtracts [`LP_MARGIN`] from its
+//!    optimum before rounding up (moves are whole).
 //!
 //! The pairwise bound is a special case (drop every `δ`), so the stronger of
 //! the two is reported (`plan::bound::strongest`). Pure computation, no I/O;
@@ -99,6 +102,25 @@ impl Model {
                 .flat_map(move |a| (0..m).map(move |c| (a, b, c)))
                 .filter(move |&(a, _, c)| a != b && c != b && (a != c || m == 2))
         })
+    }
+
+    /// `Some(c)` when the model is the same read either way round but for
+    /// a constant: every leg between sensors costs the same both ways,
+    /// every first leg `c` more than the way back from that sensor, and
+    /// every triple's coupling is that of its reverse (the campus rules,
+    /// `ρ = L`, give `c = 1`: a disk `kL` round the start seen `k` moves
+    /// after it is the disk `ρ + (k − 1)L` seen `k − 1` moves before it).
+    /// Then a tour and its reverse cost the same up to `c`, and the LP can
+    /// be written on edges ([`lp_undirected`]).
+    fn symmetric_shift(&self) -> Option<u32> {
+        let m = self.nodes();
+        let c = self.p[0].get(1)?.checked_sub(self.p[1][0])?;
+        let legs = (1..m).all(|i| {
+            self.p[0][i].checked_sub(self.p[i][0]) == Some(c)
+                && (1..m).all(|j| self.p[i][j] == self.p[j][i])
+        });
+        let triples = self.triples().all(|(a, b, c)| self.delta(a, b, c) == self.delta(c, b, a));
+        (legs && triples).then_some(c)
     }
 
     /// Twice the objective of step 3 for a read order (node numbers).
@@ -255,6 +277,22 @@ fn lp_from(
     neighbours: usize,
     first: Vec<Vec<bool>>,
 ) -> Option<f64> {
+    if coupling == Coupling::Split {
+        if let Some(shift) = model.symmetric_shift() {
+            let seen = edge_tour_cuts(model, first);
+            return lp_undirected(model, neighbours, seen).map(|v| v + f64::from(shift));
+        }
+    }
+    lp_directed(model, coupling, neighbours, first)
+}
+
+/// [`lp_from`] on the directed model (arcs both ways).
+fn lp_directed(
+    model: &Model,
+    coupling: Coupling,
+    neighbours: usize,
+    first: Vec<Vec<bool>>,
+) -> Option<f64> {
     let m = model.nodes();
     let split = coupling == Coupling::Split;
     let mut pb = Problem::new(OptimizationDirection::Minimize);
@@ -379,6 +417,200 @@ fn lp_from(
     }
     let sol = pb.solve().ok()?.into_solution().ok()?;
     Some(cut_loop(sol, &x, &mut seen)?.objective())
+}
+
+/// The split LP of [`lp_relaxation`] written on edges, for a model that is
+/// the same either way round ([`Model::symmetric_shift`]; its constant is
+/// left out): an edge variable `x_ij` for each pair of nodes with the way
+/// back's cost, the start's first leg priced as its way back (two edges
+/// at every node), and at each sensor a transport between the pairs of
+/// its edges instead of from its arcs in to its arcs out: a pair `{a, c}`
+/// holds both the triple `(a, b, c)` and its reverse. Listed neighbours,
+/// pooling, the split shares and the cuts (`x(δ(S)) ≥ 2`) are those of the
+/// arcs. Its optimum is the arcs' LP's: an arc solution gives an edge one
+/// of the same cost (add each arc to its reverse, each triple to its
+/// reverse), and an edge solution gives an arc one (half of every value
+/// each way, the pool's pair with itself whole on both sides). Half the
+/// variables and rows: the same optimum, found faster.
+#[allow(clippy::needless_range_loop)] // matrices by index
+fn lp_undirected(model: &Model, neighbours: usize, mut seen: Vec<Vec<bool>>) -> Option<f64> {
+    let m = model.nodes();
+    let mut pb = Problem::new(OptimizationDirection::Minimize);
+    let mut x: Vec<Vec<Option<Variable>>> = vec![vec![None; m]; m];
+    let mut e: Vec<Vec<Option<Variable>>> = vec![vec![None; m]; m];
+    for i in 0..m {
+        for j in i + 1..m {
+            let v = pb.add_var(f64::from(model.p[j][i]), (0.0, 1.0));
+            x[i][j] = Some(v);
+            x[j][i] = Some(v);
+        }
+    }
+    let edge = |i: usize, j: usize| x[i][j].expect("an edge");
+    for i in 0..m {
+        let row: Vec<(Variable, f64)> =
+            (0..m).filter(|&j| j != i).map(|j| (edge(i, j), 1.0)).collect();
+        pb.add_constraint(row, ComparisonOp::Eq, 2.0);
+    }
+    let lists = neighbour_lists(model, neighbours);
+    for b in 1..m {
+        // The two lists differ at most in the start (its first leg costs
+        // `c` more than its way back): both are listed.
+        let mut near = lists[b].0.clone();
+        near.extend(lists[b].1.iter().filter(|o| !lists[b].0.contains(o)));
+        near.sort_unstable();
+        if near.is_empty() {
+            continue; // no coupling at this sensor
+        }
+        let mut rows: Vec<Vec<(Variable, f64)>> = vec![Vec::new(); near.len()];
+        let mut shares: Vec<Vec<(Variable, f64)>> = vec![Vec::new(); near.len()];
+        let mut pool: Vec<(Variable, f64)> = Vec::new();
+        for (ia, &a) in near.iter().enumerate() {
+            for (ic, &c) in near.iter().enumerate().skip(ia + 1) {
+                let d = f64::from(model.delta(a, b, c));
+                if d > 0.0 {
+                    // Charged to the edge to `a`, or to the edge to `c`.
+                    let to_a = pb.add_var(0.0, (0.0, 1.0));
+                    let to_c = pb.add_var(0.0, (0.0, 1.0));
+                    rows[ia].extend([(to_a, 1.0), (to_c, 1.0)]);
+                    rows[ic].extend([(to_a, 1.0), (to_c, 1.0)]);
+                    shares[ia].push((to_a, d));
+                    shares[ic].push((to_c, d));
+                } else {
+                    let y = pb.add_var(0.0, (0.0, 1.0));
+                    rows[ia].push((y, 1.0));
+                    rows[ic].push((y, 1.0));
+                }
+            }
+            let y = pb.add_var(0.0, (0.0, 1.0));
+            rows[ia].push((y, 1.0));
+            pool.push((y, 1.0));
+        }
+        let y = pb.add_var(0.0, (0.0, 1.0));
+        pool.push((y, 2.0));
+        for (ia, &a) in near.iter().enumerate() {
+            let mut row = std::mem::take(&mut rows[ia]);
+            row.push((edge(a, b), -1.0));
+            pb.add_constraint(row, ComparisonOp::Eq, 0.0);
+            let mut share = std::mem::take(&mut shares[ia]);
+            if !share.is_empty() {
+                let (lo, hi) = (a.min(b), a.max(b));
+                let extra = *e[lo][hi].get_or_insert_with(|| pb.add_var(1.0, (0.0, f64::INFINITY)));
+                share.push((extra, -1.0));
+                pb.add_constraint(share, ComparisonOp::Le, 0.0);
+            }
+        }
+        pool.extend((0..m).filter(|&o| o != b && !near.contains(&o)).map(|o| (edge(o, b), -1.0)));
+        pb.add_constraint(pool, ComparisonOp::Eq, 0.0);
+    }
+    for s in &seen {
+        pb.add_constraint(cut_row(&x, s), ComparisonOp::Ge, 2.0);
+    }
+    let mut sol = pb.solve().ok()?.into_solution().ok()?;
+    for _ in 0..CUT_ROUNDS {
+        let val: Vec<Vec<f64>> = (0..m)
+            .map(|i| (0..m).map(|j| x[i][j].map_or(0.0, |v| sol.var_value(v).max(0.0))).collect())
+            .collect();
+        let cuts: Vec<Vec<bool>> =
+            edge_cuts(&val).into_iter().filter(|s| !seen.contains(s)).collect();
+        if cuts.is_empty() {
+            break;
+        }
+        for s in cuts {
+            sol = sol
+                .add_constraint(cut_row(&x, &s), ComparisonOp::Ge, 2.0)
+                .ok()?
+                .into_solution()
+                .ok()?;
+            seen.push(s);
+        }
+    }
+    Some(sol.objective())
+}
+
+/// [`tour_cuts`] on edges, for a model the same either way round: the
+/// subtour cuts the LP of the pairwise tour on edges needs, starting from
+/// `cuts` (kept, first).
+#[allow(clippy::needless_range_loop)] // matrices by index
+fn edge_tour_cuts(model: &Model, cuts: Vec<Vec<bool>>) -> Vec<Vec<bool>> {
+    let m = model.nodes();
+    let mut pb = Problem::new(OptimizationDirection::Minimize);
+    let mut x: Vec<Vec<Option<Variable>>> = vec![vec![None; m]; m];
+    for i in 0..m {
+        for j in i + 1..m {
+            let v = pb.add_var(f64::from(model.p[j][i]), (0.0, 1.0));
+            x[i][j] = Some(v);
+            x[j][i] = Some(v);
+        }
+    }
+    for i in 0..m {
+        let row: Vec<(Variable, f64)> = (0..m).filter_map(|j| x[i][j].map(|v| (v, 1.0))).collect();
+        pb.add_constraint(row, ComparisonOp::Eq, 2.0);
+    }
+    for s in &cuts {
+        pb.add_constraint(cut_row(&x, s), ComparisonOp::Ge, 2.0);
+    }
+    let mut seen = cuts;
+    let Some(mut sol) = pb.solve().ok().and_then(|o| o.into_solution().ok()) else {
+        return seen; // whatever was found is valid; start from it
+    };
+    for _ in 0..CUT_ROUNDS {
+        let val: Vec<Vec<f64>> = (0..m)
+            .map(|i| (0..m).map(|j| x[i][j].map_or(0.0, |v| sol.var_value(v).max(0.0))).collect())
+            .collect();
+        let new: Vec<Vec<bool>> =
+            edge_cuts(&val).into_iter().filter(|s| !seen.contains(s)).collect();
+        if new.is_empty() {
+            break;
+        }
+        for s in new {
+            match sol.add_constraint(cut_row(&x, &s), ComparisonOp::Ge, 2.0) {
+                Ok(o) => match o.into_solution() {
+                    Ok(next) => sol = next,
+                    Err(_) => return seen,
+                },
+                Err(_) => return seen,
+            }
+            seen.push(s);
+        }
+    }
+    seen
+}
+
+/// Node sets `S ∋ 0` whose edges across carry less than two units in the
+/// symmetric `x` (a minimum cut from the start to each sensor).
+fn edge_cuts(x: &[Vec<f64>]) -> Vec<Vec<bool>> {
+    let mut cuts: Vec<Vec<bool>> = Vec::new();
+    for t in 1..x.len() {
+        let (flow, side) = max_flow(x, 0, t);
+        if flow < 2.0 - 1e-6 && !cuts.contains(&side) {
+            cuts.push(side);
+        }
+    }
+    cuts
+}
+
+/// Per centre `b` (index 0, the start, stays empty): the neighbours before
+/// (`ins`) and after (`outs`) it that some costly triple (`δ > 0`) at `b`
+/// involves, nearest first by leg cost (ties by node), at most `keep` on
+/// each side.
+fn neighbour_lists(model: &Model, keep: usize) -> Vec<(Vec<usize>, Vec<usize>)> {
+    let m = model.nodes();
+    let valid = |a: usize, c: usize| a != c || m == 2;
+    let mut lists = vec![(Vec::new(), Vec::new())];
+    for b in 1..m {
+        let others: Vec<usize> = (0..m).filter(|&o| o != b).collect();
+        let costly = |a: usize, c: usize| valid(a, c) && model.delta(a, b, c) > 0;
+        let mut ins: Vec<usize> =
+            others.iter().copied().filter(|&a| others.iter().any(|&c| costly(a, c))).collect();
+        let mut outs: Vec<usize> =
+            others.iter().copied().filter(|&c| others.iter().any(|&a| costly(a, c))).collect();
+        ins.sort_by_key(|&a| (model.p[a][b], a));
+        ins.truncate(keep);
+        outs.sort_by_key(|&c| (model.p[b][c], c));
+        outs.truncate(keep);
+        lists.push((ins, outs));
+    }
+    lists
 }
 
 /// The arcs out of `s` (a subtour cut's left-hand side).
@@ -562,201 +794,4 @@ pub fn lower_bound(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::geometry::Heading;
-    use crate::plan::bound;
-    use crate::world::{Sensor, CONFINEMENT};
-
-    fn world(points: &[(f64, f64)]) -> World {
-        let sensors = Sensor::at(points);
-        World::new(sensors, vec![], CONFINEMENT).unwrap()
-    }
-
-    /// The fewest moves of any legal flight from `start` reading every
-    /// sensor and returning, by iterative deepening over all 36 headings
-    /// (exact spec ranges, no planner margins), pruned by an admissible
-    /// estimate of the moves still needed. Tiny worlds only.
-    fn brute_force_optimum(w: &World, start: Point, limit: usize) -> usize {
-        let rules = w.rules();
-        let (r, rho, l) = (rules.read_range(), rules.return_range(), rules.move_length());
-        let pos: Vec<Point> = w.sensors().iter().map(|s| s.position).collect();
-        let n = pos.len();
-        let need = |p: Point, read: u32| -> usize {
-            // Straight-line lengths still to fly, in whole moves.
-            // (An estimate a hair low: moves can only be whole.)
-            let whole = |len: f64| (len / l - 1e-9).ceil().max(0.0) as usize;
-            let mut worst = whole(p.dist(start) - rho);
-            for u in (0..n).filter(|&u| read & (1 << u) == 0) {
-                let via = p.dist(pos[u]) - r + (pos[u].dist(start) - r - rho).max(0.0);
-                worst = worst.max(whole(via).max(1));
-            }
-            worst
-        };
-        fn dfs(
-            w: &World,
-            start: Point,
-            p: Point,
-            read: u32,
-            depth: usize,
-            limit: usize,
-            need: &dyn Fn(Point, u32) -> usize,
-        ) -> bool {
-            let rules = w.rules();
-            let n = w.sensors().len();
-            let full = (1u32 << n) - 1;
-            if depth > 0 && read == full && p.dist2(start) < rules.return_range().powi(2) {
-                return true;
-            }
-            if depth == limit || depth + need(p, read) > limit {
-                return false;
-            }
-            for h in Heading::ALL {
-                let q = rules.apply(h, p);
-                if !w.move_is_legal(p, q) {
-                    continue;
-                }
-                let r2 = rules.read_range().powi(2);
-                for u in (0..n).filter(|&u| read & (1 << u) == 0) {
-                    if q.dist2(w.sensors()[u].position) < r2
-                        && dfs(w, start, q, read | (1 << u), depth + 1, limit, need)
-                    {
-                        return true;
-                    }
-                }
-                if dfs(w, start, q, read, depth + 1, limit, need) {
-                    return true;
-                }
-            }
-            false
-        }
-        (1..=limit)
-            .find(|&k| dfs(w, start, start, 0, 0, k, &need))
-            .expect("a flight within the limit")
-    }
-
-    #[test]
-    fn on_tiny_worlds_pairwise_le_shared_le_the_true_optimum() {
-        let start = Point::new(-3.1890, 55.9444);
-        let layouts: [&[(f64, f64)]; 5] = [
-            &[(-3.1880, 55.9444)],
-            &[(-3.1884, 55.9447)],
-            &[(-3.1885, 55.9444), (-3.1880, 55.9444)],
-            &[(-3.1885, 55.9446), (-3.1885, 55.9442)],
-            &[(-3.1886, 55.9447), (-3.1882, 55.9443), (-3.1887, 55.9441)],
-        ];
-        let mut stronger = 0;
-        for pts in layouts {
-            let w = world(pts);
-            let all: Vec<usize> = (0..pts.len()).collect();
-            let mins = legs::leg_mins(&w, start, &all);
-            let pairwise = bound::pairwise_bound(w.rules(), &mins);
-            let shared = lower_bound(&w, start, &all, &mins).expect("tiny worlds are enumerated");
-            let opt = brute_force_optimum(&w, start, 12);
-            assert!(pairwise <= shared, "{pts:?}: pairwise {pairwise} > shared {shared}");
-            assert!(shared <= opt, "{pts:?}: shared bound {shared} > optimum {opt}");
-            stronger += usize::from(shared > pairwise);
-        }
-        assert!(stronger >= 2, "the shared point raised the bound on only {stronger} worlds");
-    }
-
-    #[test]
-    fn a_straight_pass_couples_its_legs_and_a_turn_back_does_not() {
-        // On one line: the start, sensor A 6 moves east, B 6 moves further,
-        // C between them.
-        let s = Point::new(-3.1900, 55.9444);
-        let w = world(&[(-3.1882, 55.9444), (-3.1864, 55.9444), (-3.1873, 55.9444)]);
-        let mins = legs::leg_mins(&w, s, &[0, 1, 2]);
-        let m = model(&w, s, &[0, 1, 2], &mins);
-        // Start → A → B: reaching A's disk from the start in 6 moves leaves
-        // the read point on its west half, 6 more moves from B's disk; 7
-        // moves reach its east edge, 5 from B's: W = 12, pairwise 6 + 5.
-        assert_eq!((m.p[0][1], m.p[1][2]), (6, 5));
-        assert_eq!(m.delta(0, 1, 2), 1);
-        // B → A → C turns back: the east edge of A's disk serves both legs.
-        assert_eq!(m.delta(2, 1, 3), 0);
-    }
-
-    /// A random abstract instance of `n` sensors: leg costs 1..=6 and, when
-    /// `coupled`, coupling terms 0..=3.
-    #[allow(clippy::needless_range_loop)] // matrices by index
-    fn random_model(n: usize, coupled: bool, next: &mut impl FnMut(u64) -> u32) -> Model {
-        let m = n + 1;
-        let mut p = vec![vec![0u32; m]; m];
-        for i in 0..m {
-            for j in 0..m {
-                if i != j {
-                    p[i][j] = 1 + next(6);
-                }
-            }
-        }
-        let delta = (0..m * m * m).map(|_| if coupled { next(4) } else { 0 }).collect();
-        Model { n, p, delta }
-    }
-
-    /// The clusters' cuts are proper node sets holding the start (so each
-    /// is a valid subtour cut), and starting from them gives the optimum
-    /// of starting from none (the separation is exact), on random
-    /// instances the size of the LP's (more than 7 sensors).
-    #[test]
-    fn where_the_cuts_start_does_not_change_the_optimum() {
-        let mut seed = 4242u64;
-        let mut next = |k: u64| {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 33) % k) as u32
-        };
-        for n in [8, 10, 13, 16] {
-            for round in 0..3 {
-                let model = random_model(n, round != 1, &mut next);
-                let cuts = cluster_cuts(&model);
-                assert!(!cuts.is_empty(), "n={n}: no clusters");
-                for s in &cuts {
-                    let size = s.iter().filter(|&&v| v).count();
-                    assert!(s[0] && size < n + 1, "n={n}: cut {s:?}");
-                }
-                for coupling in [Coupling::Halved, Coupling::Split] {
-                    let from_clusters = lp_relaxation(&model, coupling, NEIGHBOURS).unwrap();
-                    let from_none = lp_from(&model, coupling, NEIGHBOURS, Vec::new()).unwrap();
-                    assert!(
-                        (from_clusters - from_none).abs() < 1e-6,
-                        "n={n} {coupling:?}: {from_clusters} from the clusters, {from_none} from none"
-                    );
-                }
-            }
-        }
-    }
-
-    /// On random abstract instances the LP relaxation never exceeds the
-    /// enumerated minimum, and its cuts make it at least the relaxation of
-    /// the pairwise costs alone where the couplings vanish.
-    #[test]
-    #[allow(clippy::needless_range_loop)] // matrices by index
-    fn the_lp_never_exceeds_the_enumerated_minimum() {
-        let mut seed = 99u64;
-        let mut next = |k: u64| {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 33) % k) as u32
-        };
-        for n in 2..=7usize {
-            for round in 0..6 {
-                let model = random_model(n, round % 2 == 0, &mut next);
-                let lp =
-                    lp_relaxation(&model, Coupling::Halved, usize::MAX).expect("the LP solves");
-                let opt = enumerate(&model, Coupling::Halved) as f64 / 2.0;
-                assert!(lp <= opt + 1e-6, "n={n}: LP {lp} > optimum {opt}");
-                let split =
-                    lp_relaxation(&model, Coupling::Split, usize::MAX).expect("the LP solves");
-                let chain = enumerate(&model, Coupling::Split) as f64;
-                assert!(split <= chain + 1e-6, "n={n}: split LP {split} > optimum {chain}");
-                assert!(split >= lp - 1e-6, "n={n}: split LP {split} below the halved {lp}");
-                assert!(chain >= opt, "n={n}: chain {chain} below the halved optimum {opt}");
-                if round % 2 == 1 {
-                    // Without couplings, the subtour LP of a 3-node tour is exact.
-                    if n == 2 {
-                        assert!((lp - opt).abs() < 1e-6, "n=2: LP {lp} vs {opt}");
-                    }
-                }
-            }
-        }
-    }
-}
+mod tests;
