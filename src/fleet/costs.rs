@@ -139,9 +139,9 @@ impl<'w> Costs<'w> {
         if let Some(&d) = self.cache.borrow().get(&key(i, j)) {
             return d;
         }
-        let (d, found) = self.m.measure(i, j, false);
+        let (d, measured) = self.m.measure(i, j, false);
         self.cache.borrow_mut().insert(key(i, j), d);
-        if !found {
+        if !measured {
             self.guessed.borrow_mut().insert(key(i, j));
         }
         d
@@ -297,7 +297,8 @@ impl Measure<'_> {
     /// up to one and a half times plus four moves, and a longer way counts
     /// as twice the straight distance: such pairs are priced by the search
     /// far more often than they end up next to each other.
-    /// With it, whether a way was found (else the distance is a guess).
+    /// Also says whether the distance is measured (`false`: a guess, which
+    /// [`Costs::settle`] measures again where a route uses it).
     fn measure(&self, i: usize, j: usize, thorough: bool) -> (f64, bool) {
         let (a, b) = (&self.access[i], &self.access[j]);
         let straight = self.points[i].dist(self.points[j]);
