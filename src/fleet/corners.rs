@@ -36,6 +36,11 @@ const SPOTS: usize = 16;
 /// The rings those spots stand on, as shares of the read range.
 const RINGS: [f64; 2] = [0.5, 0.9];
 
+/// The finer rings and spots tried last (see [`Corners::sensor_access`]).
+const DENSE_RINGS: [f64; 5] = [0.3, 0.5, 0.7, 0.85, 0.97];
+/// See [`DENSE_RINGS`].
+const DENSE_SPOTS: usize = 64;
+
 /// The corners of a world and who sees whom.
 pub struct Corners<'w> {
     world: &'w World,
@@ -204,39 +209,76 @@ impl<'w> Corners<'w> {
     }
 
     /// How a sensor at `p` joins the graph: [`Corners::access`], unless
-    /// that spot has corners near it but sees none of the open city's (a
+    /// that spot has no corner within the radius (open ground: then the
+    /// corners it sees within a few times the radius), or has corners near
+    /// it but sees none of the open city's (a
     /// sensor in a slit too narrow to fly into, or in a walled yard). Such
     /// a sensor is read from outside, so it is measured from the first
     /// free spot within the read range that does (nearest ring first, then
     /// by angle). With none (a sensor whose whole read disk lies in streets
     /// narrower than the planning rule lets a way through), it is measured
     /// along such streets: from where it stands, to the open corners it
-    /// sees past walls alone. The flights, not this estimate, find whether
+    /// sees past walls alone; failing that, from the first spot of finer
+    /// rings that sees out, by the planning rule or past walls. The
+    /// flights, not this estimate, find whether
     /// and how such a sensor is read; without any of these it is measured
     /// from where it stands (and has no way to the open city).
     pub fn sensor_access(&self, p: Point) -> Access {
         let first = self.access(p);
         let stuck = |a: &Access| !a.sees.iter().any(|&(j, _)| self.open[j as usize]);
-        if !stuck(&first) || (first.sees.is_empty() && self.within(first.at).is_empty()) {
+        if !stuck(&first) || self.pts.is_empty() {
+            return first;
+        }
+        if self.within(first.at).is_empty() {
+            // Open ground with no corner within the radius: joined to the
+            // corners it sees within twice, four or eight times it.
+            for times in [2.0, 4.0, 8.0] {
+                let near = self.grid.within(&self.pts, first.at, times * self.radius);
+                let sees: Vec<(u32, f64)> = near
+                    .into_iter()
+                    .filter(|&j| self.clear(first.at, self.pts[j as usize]))
+                    .map(|j| (j, first.at.dist(self.pts[j as usize])))
+                    .collect();
+                let far = Access { sees, ..first.clone() };
+                if !stuck(&far) {
+                    return far;
+                }
+            }
             return first;
         }
         let r = self.world.rules().read_range();
-        for ring in RINGS {
-            for k in 0..SPOTS {
-                let a = std::f64::consts::TAU * k as f64 / SPOTS as f64;
-                let q = Point::new(p.x + ring * r * a.cos(), p.y + ring * r * a.sin());
-                if !self.world.position_is_free(q) {
-                    continue;
-                }
-                let spot = Access { at: q, extra: 0.0, sees: self.sees(q), narrow: false };
-                if !stuck(&spot) {
-                    return spot;
-                }
+        let ring_spots = |rings: &[f64], spots: usize| -> Vec<Point> {
+            rings
+                .iter()
+                .flat_map(|&ring| {
+                    (0..spots).map(move |k| {
+                        let a = std::f64::consts::TAU * k as f64 / spots as f64;
+                        Point::new(p.x + ring * r * a.cos(), p.y + ring * r * a.sin())
+                    })
+                })
+                .filter(|&q| self.world.position_is_free(q))
+                .collect()
+        };
+        for q in ring_spots(&RINGS, SPOTS) {
+            let spot = Access { at: q, extra: 0.0, sees: self.sees(q), narrow: false };
+            if !stuck(&spot) {
+                return spot;
             }
         }
         let narrow = Access { sees: self.sees_past_walls(first.at), narrow: true, ..first.clone() };
         if !stuck(&narrow) {
             return narrow;
+        }
+        // The free part of the read disk can be a sliver between blocks
+        // that the coarse rings miss.
+        for q in ring_spots(&DENSE_RINGS, DENSE_SPOTS) {
+            for narrow in [false, true] {
+                let sees = if narrow { self.sees_past_walls(q) } else { self.sees(q) };
+                let spot = Access { at: q, extra: 0.0, sees, narrow };
+                if !stuck(&spot) {
+                    return spot;
+                }
+            }
         }
         first
     }
@@ -433,6 +475,42 @@ mod tests {
         assert!(d > 0.003 - 1e-4 && d < 0.0032, "{d}: out of the mouth and up");
         // The earlier slit sensor, near a mouth, is read from outside.
         assert!(!c.sensor_access(Point::new(0.005, 0.00588)).narrow);
+    }
+
+    #[test]
+    fn a_sensor_in_a_closed_yard_whose_wall_is_thick_is_read_from_past_the_finer_rings() {
+        // A closed yard; its top wall is 0.00009 thick, so the free ground
+        // above it begins 0.95 read ranges from the sensor: beyond the
+        // coarse rings (0.9 of the range), within the finer ones.
+        let outer = square(0.003, 0.003, 0.007, 0.00659).polygon;
+        let inner = square(0.0035, 0.0035, 0.0065, 0.0065).polygon;
+        let block = Polygon::with_holes(outer.vertices(), &[inner.vertices().to_vec()]).unwrap();
+        // A second block outside makes the outside the largest component.
+        let shed = square(0.0075, 0.0075, 0.008, 0.008);
+        let w = world(vec![NoFlyZone { name: "yard".into(), polygon: block }, shed]);
+        let c = Corners::new(&w);
+        let p = Point::new(0.004, 0.0064);
+        assert!(c.access(p).sees.iter().all(|&(j, _)| !c.open[j as usize]), "only the yard's");
+        let a = c.sensor_access(p);
+        assert!(a.at.y > 0.00659 && a.at.dist(p) < w.rules().read_range(), "{:?}", a.at);
+        assert!(a.sees.iter().any(|&(j, _)| c.open[j as usize]));
+    }
+
+    #[test]
+    fn a_sensor_on_open_ground_far_from_every_corner_joins_the_corners_it_sees() {
+        // One block 0.0085 away: farther than the corner graph's radius.
+        let w = world(vec![square(0.008, 0.008, 0.009, 0.009)]);
+        let c = Corners::new(&w);
+        let p = Point::new(0.002, 0.002);
+        assert!(c.access(p).sees.is_empty(), "no corner within the radius");
+        let a = c.sensor_access(p);
+        assert!(!a.narrow && a.at == p);
+        assert!(a.sees.iter().any(|&(j, _)| c.open[j as usize]), "{:?}", a.sees);
+        let beyond = c.access(Point::new(0.0095, 0.0095));
+        let d = c.distance(&a, &beyond, 1.0).unwrap();
+        // Round the block's corner at (0.008, 0.009) or (0.009, 0.008).
+        let expected = 0.006f64.hypot(0.007) + 0.0015f64.hypot(0.0005);
+        assert!(d >= expected - 1e-4 && d < expected + 1e-4, "{d} vs {expected}");
     }
 
     #[test]
