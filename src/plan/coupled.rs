@@ -279,7 +279,7 @@ fn lp_from(
 ) -> Option<f64> {
     if coupling == Coupling::Split {
         if let Some(shift) = model.symmetric_shift() {
-            let seen = edge_tour_cuts(model, first);
+            let seen = tour_cuts(model, first, true);
             return lp_undirected(model, neighbours, seen).map(|v| v + f64::from(shift));
         }
     }
@@ -411,12 +411,12 @@ fn lp_directed(
     }
     // Start from the cuts the tour LP of the pairwise costs needs (cheap,
     // and mostly the ones needed here), then add what this LP still breaks.
-    let mut seen = tour_cuts(model, first);
+    let mut seen = tour_cuts(model, first, false);
     for s in &seen {
         pb.add_constraint(cut_row(&x, s), ComparisonOp::Ge, 1.0);
     }
     let sol = pb.solve().ok()?.into_solution().ok()?;
-    Some(cut_loop(sol, &x, &mut seen)?.objective())
+    Some(cut_loop(sol, &x, &mut seen, 1.0)?.objective())
 }
 
 /// The split LP of [`lp_relaxation`] written on edges, for a model that is
@@ -436,21 +436,9 @@ fn lp_directed(
 fn lp_undirected(model: &Model, neighbours: usize, mut seen: Vec<Vec<bool>>) -> Option<f64> {
     let m = model.nodes();
     let mut pb = Problem::new(OptimizationDirection::Minimize);
-    let mut x: Vec<Vec<Option<Variable>>> = vec![vec![None; m]; m];
+    let x = tour_vars(&mut pb, model, true);
     let mut e: Vec<Vec<Option<Variable>>> = vec![vec![None; m]; m];
-    for i in 0..m {
-        for j in i + 1..m {
-            let v = pb.add_var(f64::from(model.p[j][i]), (0.0, 1.0));
-            x[i][j] = Some(v);
-            x[j][i] = Some(v);
-        }
-    }
     let edge = |i: usize, j: usize| x[i][j].expect("an edge");
-    for i in 0..m {
-        let row: Vec<(Variable, f64)> =
-            (0..m).filter(|&j| j != i).map(|j| (edge(i, j), 1.0)).collect();
-        pb.add_constraint(row, ComparisonOp::Eq, 2.0);
-    }
     let lists = neighbour_lists(model, neighbours);
     for b in 1..m {
         // The two lists differ at most in the start (its first leg costs
@@ -505,88 +493,8 @@ fn lp_undirected(model: &Model, neighbours: usize, mut seen: Vec<Vec<bool>>) -> 
     for s in &seen {
         pb.add_constraint(cut_row(&x, s), ComparisonOp::Ge, 2.0);
     }
-    let mut sol = pb.solve().ok()?.into_solution().ok()?;
-    for _ in 0..CUT_ROUNDS {
-        let val: Vec<Vec<f64>> = (0..m)
-            .map(|i| (0..m).map(|j| x[i][j].map_or(0.0, |v| sol.var_value(v).max(0.0))).collect())
-            .collect();
-        let cuts: Vec<Vec<bool>> =
-            edge_cuts(&val).into_iter().filter(|s| !seen.contains(s)).collect();
-        if cuts.is_empty() {
-            break;
-        }
-        for s in cuts {
-            sol = sol
-                .add_constraint(cut_row(&x, &s), ComparisonOp::Ge, 2.0)
-                .ok()?
-                .into_solution()
-                .ok()?;
-            seen.push(s);
-        }
-    }
-    Some(sol.objective())
-}
-
-/// [`tour_cuts`] on edges, for a model the same either way round: the
-/// subtour cuts the LP of the pairwise tour on edges needs, starting from
-/// `cuts` (kept, first).
-#[allow(clippy::needless_range_loop)] // matrices by index
-fn edge_tour_cuts(model: &Model, cuts: Vec<Vec<bool>>) -> Vec<Vec<bool>> {
-    let m = model.nodes();
-    let mut pb = Problem::new(OptimizationDirection::Minimize);
-    let mut x: Vec<Vec<Option<Variable>>> = vec![vec![None; m]; m];
-    for i in 0..m {
-        for j in i + 1..m {
-            let v = pb.add_var(f64::from(model.p[j][i]), (0.0, 1.0));
-            x[i][j] = Some(v);
-            x[j][i] = Some(v);
-        }
-    }
-    for i in 0..m {
-        let row: Vec<(Variable, f64)> = (0..m).filter_map(|j| x[i][j].map(|v| (v, 1.0))).collect();
-        pb.add_constraint(row, ComparisonOp::Eq, 2.0);
-    }
-    for s in &cuts {
-        pb.add_constraint(cut_row(&x, s), ComparisonOp::Ge, 2.0);
-    }
-    let mut seen = cuts;
-    let Some(mut sol) = pb.solve().ok().and_then(|o| o.into_solution().ok()) else {
-        return seen; // whatever was found is valid; start from it
-    };
-    for _ in 0..CUT_ROUNDS {
-        let val: Vec<Vec<f64>> = (0..m)
-            .map(|i| (0..m).map(|j| x[i][j].map_or(0.0, |v| sol.var_value(v).max(0.0))).collect())
-            .collect();
-        let new: Vec<Vec<bool>> =
-            edge_cuts(&val).into_iter().filter(|s| !seen.contains(s)).collect();
-        if new.is_empty() {
-            break;
-        }
-        for s in new {
-            match sol.add_constraint(cut_row(&x, &s), ComparisonOp::Ge, 2.0) {
-                Ok(o) => match o.into_solution() {
-                    Ok(next) => sol = next,
-                    Err(_) => return seen,
-                },
-                Err(_) => return seen,
-            }
-            seen.push(s);
-        }
-    }
-    seen
-}
-
-/// Node sets `S ∋ 0` whose edges across carry less than two units in the
-/// symmetric `x` (a minimum cut from the start to each sensor).
-fn edge_cuts(x: &[Vec<f64>]) -> Vec<Vec<bool>> {
-    let mut cuts: Vec<Vec<bool>> = Vec::new();
-    for t in 1..x.len() {
-        let (flow, side) = max_flow(x, 0, t);
-        if flow < 2.0 - 1e-6 && !cuts.contains(&side) {
-            cuts.push(side);
-        }
-    }
-    cuts
+    let sol = pb.solve().ok()?.into_solution().ok()?;
+    Some(cut_loop(sol, &x, &mut seen, 2.0)?.objective())
 }
 
 /// Per centre `b` (index 0, the start, stays empty): the neighbours before
@@ -624,11 +532,14 @@ fn cut_row(x: &[Vec<Option<Variable>>], s: &[bool]) -> Vec<(Variable, f64)> {
 }
 
 /// Adds violated subtour cuts (not in `seen`) to a solved LP until none is
-/// left or [`CUT_ROUNDS`] rounds are done.
+/// left or [`CUT_ROUNDS`] rounds are done: at least `need` across each, 1
+/// out of a node set on arcs, 2 across it on edges (`x[i][j]` and
+/// `x[j][i]` one variable).
 fn cut_loop(
     mut sol: microlp::Solution,
     x: &[Vec<Option<Variable>>],
     seen: &mut Vec<Vec<bool>>,
+    need: f64,
 ) -> Option<microlp::Solution> {
     let m = x.len();
     for _ in 0..CUT_ROUNDS {
@@ -636,13 +547,13 @@ fn cut_loop(
             .map(|i| (0..m).map(|j| x[i][j].map_or(0.0, |v| sol.var_value(v).max(0.0))).collect())
             .collect();
         let cuts: Vec<Vec<bool>> =
-            subtour_cuts(&val).into_iter().filter(|s| !seen.contains(s)).collect();
+            subtour_cuts(&val, need).into_iter().filter(|s| !seen.contains(s)).collect();
         if cuts.is_empty() {
             break;
         }
         for s in cuts {
             sol = sol
-                .add_constraint(cut_row(x, &s), ComparisonOp::Ge, 1.0)
+                .add_constraint(cut_row(x, &s), ComparisonOp::Ge, need)
                 .ok()?
                 .into_solution()
                 .ok()?;
@@ -685,45 +596,66 @@ fn cluster_cuts(model: &Model) -> Vec<Vec<bool>> {
     cuts
 }
 
-/// The subtour cuts that the LP of the pairwise tour (arcs only) needs,
-/// starting from `cuts` (kept, first).
-#[allow(clippy::needless_range_loop)] // matrices by index
-fn tour_cuts(model: &Model, cuts: Vec<Vec<bool>>) -> Vec<Vec<bool>> {
-    let m = model.nodes();
+/// The subtour cuts that the LP of the pairwise tour (arcs, or edges for
+/// [`lp_undirected`], and no triples) needs, starting from `cuts` (kept,
+/// first).
+fn tour_cuts(model: &Model, cuts: Vec<Vec<bool>>, on_edges: bool) -> Vec<Vec<bool>> {
     let mut pb = Problem::new(OptimizationDirection::Minimize);
+    let x = tour_vars(&mut pb, model, on_edges);
+    let need = if on_edges { 2.0 } else { 1.0 };
+    for s in &cuts {
+        pb.add_constraint(cut_row(&x, s), ComparisonOp::Ge, need);
+    }
+    let mut seen = cuts;
+    if let Some(sol) = pb.solve().ok().and_then(|o| o.into_solution().ok()) {
+        // Whatever this finds is valid; a failure just starts from nothing.
+        let _ = cut_loop(sol, &x, &mut seen, need);
+    }
+    seen
+}
+
+/// The tour's variables in `pb` and their degree rows: an arc `x_ij` for
+/// every ordered pair with its leg's cost, one out of and one into every
+/// node; or `on_edges`, one variable for `x_ij` and `x_ji` with the way
+/// back's cost ([`lp_undirected`]), two at every node.
+#[allow(clippy::needless_range_loop)] // matrices by index
+fn tour_vars(pb: &mut Problem, model: &Model, on_edges: bool) -> Vec<Vec<Option<Variable>>> {
+    let m = model.nodes();
     let mut x: Vec<Vec<Option<Variable>>> = vec![vec![None; m]; m];
     for i in 0..m {
         for j in 0..m {
-            if i != j {
+            if on_edges && i < j {
+                let v = pb.add_var(f64::from(model.p[j][i]), (0.0, 1.0));
+                x[i][j] = Some(v);
+                x[j][i] = Some(v);
+            } else if !on_edges && i != j {
                 x[i][j] = Some(pb.add_var(f64::from(model.p[i][j]), (0.0, 1.0)));
             }
         }
     }
     for i in 0..m {
         let out: Vec<(Variable, f64)> = (0..m).filter_map(|j| x[i][j].map(|v| (v, 1.0))).collect();
-        pb.add_constraint(out, ComparisonOp::Eq, 1.0);
-        let inc: Vec<(Variable, f64)> = (0..m).filter_map(|j| x[j][i].map(|v| (v, 1.0))).collect();
-        pb.add_constraint(inc, ComparisonOp::Eq, 1.0);
+        if on_edges {
+            pb.add_constraint(out, ComparisonOp::Eq, 2.0);
+        } else {
+            pb.add_constraint(out, ComparisonOp::Eq, 1.0);
+            let inc: Vec<(Variable, f64)> =
+                (0..m).filter_map(|j| x[j][i].map(|v| (v, 1.0))).collect();
+            pb.add_constraint(inc, ComparisonOp::Eq, 1.0);
+        }
     }
-    for s in &cuts {
-        pb.add_constraint(cut_row(&x, s), ComparisonOp::Ge, 1.0);
-    }
-    let mut seen = cuts;
-    if let Some(sol) = pb.solve().ok().and_then(|o| o.into_solution().ok()) {
-        // Whatever this finds is valid; a failure just starts from nothing.
-        let _ = cut_loop(sol, &x, &mut seen);
-    }
-    seen
+    x
 }
 
-/// Node sets `S ∋ 0` whose arcs out carry less than one unit in `x` (one per
-/// sensor `t` cut off from the start by a minimum cut).
-fn subtour_cuts(x: &[Vec<f64>]) -> Vec<Vec<bool>> {
+/// Node sets `S ∋ 0` across which `x` carries less than `need` (one per
+/// sensor `t` cut off from the start by a minimum cut; on edges `x` is
+/// symmetric and the flow counts both ways).
+fn subtour_cuts(x: &[Vec<f64>], need: f64) -> Vec<Vec<bool>> {
     let m = x.len();
     let mut cuts: Vec<Vec<bool>> = Vec::new();
     for t in 1..m {
         let (flow, side) = max_flow(x, 0, t);
-        if flow < 1.0 - 1e-6 && !cuts.contains(&side) {
+        if flow < need - 1e-6 && !cuts.contains(&side) {
             cuts.push(side);
         }
     }
