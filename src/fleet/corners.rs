@@ -233,12 +233,7 @@ impl<'w> Corners<'w> {
             // Open ground with no corner within the radius: joined to the
             // corners it sees within twice, four or eight times it.
             for times in [2.0, 4.0, 8.0] {
-                let near = self.grid.within(&self.pts, first.at, times * self.radius);
-                let sees: Vec<(u32, f64)> = near
-                    .into_iter()
-                    .filter(|&j| self.clear(first.at, self.pts[j as usize]))
-                    .map(|j| (j, first.at.dist(self.pts[j as usize])))
-                    .collect();
+                let sees = self.sees_within(first.at, times * self.radius, false);
                 let far = Access { sees, ..first.clone() };
                 if !stuck(&far) {
                     return far;
@@ -285,18 +280,31 @@ impl<'w> Corners<'w> {
 
     /// The corners `at` sees within the radius, with lengths.
     fn sees(&self, at: Point) -> Vec<(u32, f64)> {
-        self.within(at)
-            .into_iter()
-            .filter(|&j| self.clear(at, self.pts[j as usize]))
-            .map(|j| (j, at.dist(self.pts[j as usize])))
-            .collect()
+        self.sees_within(at, self.radius, false)
     }
 
     /// [`Corners::sees`] by walls alone (narrow passages let through).
     fn sees_past_walls(&self, at: Point) -> Vec<(u32, f64)> {
-        self.within(at)
+        self.sees_within(at, self.radius, true)
+    }
+
+    /// The corners `at` sees within `radius`, with lengths: by the planning
+    /// rule, or by walls alone.
+    fn sees_within(&self, at: Point, radius: f64, past_walls: bool) -> Vec<(u32, f64)> {
+        if self.pts.is_empty() {
+            return Vec::new();
+        }
+        self.grid
+            .within(&self.pts, at, radius)
             .into_iter()
-            .filter(|&j| self.clear_of_walls(at, self.pts[j as usize]))
+            .filter(|&j| {
+                let q = self.pts[j as usize];
+                if past_walls {
+                    self.clear_of_walls(at, q)
+                } else {
+                    self.clear(at, q)
+                }
+            })
             .map(|j| (j, at.dist(self.pts[j as usize])))
             .collect()
     }
@@ -437,13 +445,17 @@ mod tests {
         assert!((d - 0.00105).abs() < 1e-4, "{d}");
     }
 
+    /// Two blocks 0.00002 apart (under a tenth of a move: no heading flies
+    /// it), the slit between them 0.002 deep.
+    fn slit() -> World {
+        world(vec![square(0.002, 0.004, 0.00499, 0.006), square(0.00501, 0.004, 0.008, 0.006)])
+    }
+
     #[test]
     fn a_sensor_in_a_slit_too_narrow_to_fly_is_measured_from_a_spot_in_read_range() {
-        // Two blocks 0.00002 apart (under a tenth of a move: no heading
-        // flies it), the slit 0.002 deep; the sensor stands in it 0.00012
-        // from its mouth, readable from outside.
-        let w =
-            world(vec![square(0.002, 0.004, 0.00499, 0.006), square(0.00501, 0.004, 0.008, 0.006)]);
+        // The sensor stands in the slit 0.00012 from its mouth, readable
+        // from outside.
+        let w = slit();
         let c = Corners::new(&w);
         let p = Point::new(0.005, 0.00588);
         assert!(w.position_is_free(p));
@@ -460,10 +472,9 @@ mod tests {
 
     #[test]
     fn a_sensor_whose_read_disk_lies_in_a_narrow_street_is_measured_along_it() {
-        // The same slit, the sensor in its middle, 0.001 from either mouth:
-        // no free spot within read range sees out by the planning rule.
-        let w =
-            world(vec![square(0.002, 0.004, 0.00499, 0.006), square(0.00501, 0.004, 0.008, 0.006)]);
+        // The sensor in the slit's middle, 0.001 from either mouth: no
+        // free spot within read range sees out by the planning rule.
+        let w = slit();
         let c = Corners::new(&w);
         let p = Point::new(0.005, 0.005);
         let a = c.sensor_access(p);

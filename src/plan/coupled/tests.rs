@@ -111,6 +111,14 @@ fn a_straight_pass_couples_its_legs_and_a_turn_back_does_not() {
     assert_eq!(m.delta(2, 1, 3), 0);
 }
 
+/// A seeded linear congruential stream: each call gives a number below `k`.
+fn lcg(mut seed: u64) -> impl FnMut(u64) -> u32 {
+    move |k: u64| {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((seed >> 33) % k) as u32
+    }
+}
+
 /// A random abstract instance of `n` sensors: leg costs 1..=6 and, when
 /// `coupled`, coupling terms 0..=3.
 #[allow(clippy::needless_range_loop)] // matrices by index
@@ -134,11 +142,7 @@ fn random_model(n: usize, coupled: bool, next: &mut impl FnMut(u64) -> u32) -> M
 /// instances the size of the LP's (more than 7 sensors).
 #[test]
 fn where_the_cuts_start_does_not_change_the_optimum() {
-    let mut seed = 4242u64;
-    let mut next = |k: u64| {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        ((seed >> 33) % k) as u32
-    };
+    let mut next = lcg(4242);
     for n in [8, 10, 13, 16] {
         for round in 0..3 {
             let model = random_model(n, round != 1, &mut next);
@@ -166,11 +170,7 @@ fn where_the_cuts_start_does_not_change_the_optimum() {
 #[test]
 #[allow(clippy::needless_range_loop)] // matrices by index
 fn the_lp_never_exceeds_the_enumerated_minimum() {
-    let mut seed = 99u64;
-    let mut next = |k: u64| {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        ((seed >> 33) % k) as u32
-    };
+    let mut next = lcg(99);
     for n in 2..=7usize {
         for round in 0..6 {
             let model = random_model(n, round % 2 == 0, &mut next);
@@ -224,11 +224,7 @@ fn symmetric_model(n: usize, shift: u32, next: &mut impl FnMut(u64) -> u32) -> M
 /// nearest in either direction).
 #[test]
 fn on_a_model_the_same_either_way_the_edge_lp_is_the_arc_lp() {
-    let mut seed = 777u64;
-    let mut next = |k: u64| {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        ((seed >> 33) % k) as u32
-    };
+    let mut next = lcg(777);
     for n in [8, 10, 13] {
         for shift in [0, 1] {
             let model = symmetric_model(n, shift, &mut next);
