@@ -180,6 +180,7 @@ pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
                 "flights_planned": st.flights_planned,
                 "repair_rounds": st.repair_rounds,
                 "sensors_moved": st.sensors_moved,
+                "sensors_stuck": st.sensors_stuck,
                 "singles_absorbed": st.singles_absorbed,
                 "unrouted": st.unrouted,
                 "pairs_measured": st.pairs_measured,

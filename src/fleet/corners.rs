@@ -21,7 +21,8 @@ use rustc_hash::FxHashMap;
 use super::grid::PointGrid;
 use crate::geometry::Point;
 use crate::plan::graph::{
-    anchor_outside, planning_corners, CornerGraph, INFLATE, SPARSE_RADIUS_MOVES,
+    anchor_outside, clear_in, planning_corners, tangent_at, zone_wedges, CornerGraph, Kind,
+    INFLATE, SPARSE_RADIUS_MOVES,
 };
 use crate::world::World;
 
@@ -88,6 +89,50 @@ impl PartialOrd for Open {
     fn partial_cmp(&self, other: &Open) -> Option<Ordering> {
         Some(self.cmp(other))
     }
+}
+
+/// The zones' own corners that a way can bend at ([`zone_wedges`], once
+/// each) and which of them see each other by the bound rule within
+/// [`RADIUS_MOVES`], in parallel: the graph the single-flight planner's
+/// relaxed estimates are built on ([`crate::plan::graph::CityGraphs`]),
+/// measured once for a whole city instead of in every sortie's box. Only
+/// pairs tangent at both ends ([`tangent_at`]) are tested: the others are
+/// on no shortest way, and they are most pairs.
+pub fn bound_graph(world: &World) -> CornerGraph<'static> {
+    let mut wedges = zone_wedges(world.zones());
+    let bits = |p: Point| (p.x.to_bits(), p.y.to_bits());
+    wedges.sort_by(|a, b| a[1].x.total_cmp(&b[1].x).then(a[1].y.total_cmp(&b[1].y)));
+    // A corner that several zones share has a wedge of each.
+    let mut pts: Vec<Point> = wedges.iter().map(|w| w[1]).collect();
+    pts.dedup_by(|a, b| bits(*a) == bits(*b));
+    let mut of: Vec<Vec<[Point; 3]>> = vec![Vec::new(); pts.len()];
+    let mut k = 0;
+    for w in &wedges {
+        if bits(w[1]) != bits(pts[k]) {
+            k += 1;
+        }
+        of[k].push(*w);
+    }
+    let tangent = |i: usize, to: Point| of[i].iter().any(|w| tangent_at(w, to));
+    let radius = RADIUS_MOVES * world.rules().move_length();
+    let grid = PointGrid::new(&pts);
+    let adj: Vec<Vec<(u32, f64)>> = (0..pts.len())
+        .into_par_iter()
+        .map(|i| {
+            let p = pts[i];
+            grid.within(&pts, p, radius)
+                .into_iter()
+                .filter(|&j| j as usize != i)
+                .filter(|&j| {
+                    let q = pts[j as usize];
+                    tangent(i, q) && tangent(j as usize, p)
+                })
+                .filter(|&j| clear_in(Kind::Bound, world, None, p, pts[j as usize]))
+                .map(|j| (j, p.dist(pts[j as usize])))
+                .collect()
+        })
+        .collect();
+    CornerGraph::owned(&pts, adj, RADIUS_MOVES)
 }
 
 /// The goal of a search: a node index past the corners.
@@ -526,7 +571,7 @@ mod tests {
 
     #[test]
     fn flights_in_a_clipped_box_look_the_citys_corner_pairs_up_with_the_same_distances() {
-        use crate::plan::graph::{Geodesic, Kind};
+        use crate::plan::graph::{CityGraphs, Geodesic};
         // 16 × 16 blocks a move apart; the box holds 400 of their corners,
         // so its planning graph is the sparse one.
         let mut zones = Vec::new();
@@ -546,10 +591,15 @@ mod tests {
                 .map(|&(x, y)| Point::new(x, y))
                 .collect();
         let own = Geodesic::new(Kind::Planning, &sub, &targets);
-        let shared = Geodesic::planning_in(&sub, &targets, &c.graph());
+        let bound = bound_graph(&w);
+        let bound = || &bound;
+        let city = c.graph();
+        let shared =
+            Geodesic::planning_in(&sub, &targets, &CityGraphs { planning: &city, bound: &bound });
         let nothing = vec![Vec::new(); c.len()];
         let empty = CornerGraph::new(&c.pts, &nothing, RADIUS_MOVES);
-        let none = Geodesic::planning_in(&sub, &targets, &empty);
+        let none =
+            Geodesic::planning_in(&sub, &targets, &CityGraphs { planning: &empty, bound: &bound });
         let mut bent = 0;
         for a in 0..targets.len() {
             for b in 0..targets.len() {

@@ -18,7 +18,9 @@
 //!    ([`crate::plan::plan_complete`], reads on the way, return as part of
 //!    the search) in a world clipped to the route's neighbourhood, in
 //!    parallel; the flown moves are the judge: a route that does not fit in
-//!    the move limit gives up sensors to other routes (repair), and every
+//!    the move limit gives up sensors to other routes (repair), one whose
+//!    beams all hovered before one sensor gives up that sensor to a sortie
+//!    of its own, and every
 //!    route's cap is recalibrated from its flight; this repeats until all
 //!    fit;
 //! 5. a sensor that was in no route, or that no route could keep, gets a
@@ -44,7 +46,7 @@ use rayon::prelude::*;
 
 use crate::flight::{Flight, FlightBuilder};
 use crate::geometry::{Point, Rect};
-use crate::plan::graph::CornerGraph;
+use crate::plan::graph::CityGraphs;
 use crate::plan::{self, Effort, PlanConfig};
 use crate::world::World;
 use costs::Costs;
@@ -144,6 +146,9 @@ pub struct FleetStats {
     pub repair_rounds: usize,
     /// Sensors moved out of a route that did not fit.
     pub sensors_moved: usize,
+    /// Sensors taken out of a route whose flight got stuck before them
+    /// (they get a sortie of their own, then are offered to others).
+    pub sensors_stuck: usize,
     /// Pairs whose distance was measured.
     pub pairs_measured: usize,
     /// Single-sensor sorties whose sensor another sortie took on.
@@ -289,10 +294,11 @@ fn settle(
 }
 
 /// How sorties are flown: the single-flight planner's settings, and the
-/// city's corner graph its planning graphs look pairs up in.
+/// city's corner graphs its planning graphs look pairs up in (the bound
+/// rule's measured on first use).
 struct Flying<'a> {
     cfg: PlanConfig,
-    shared: &'a CornerGraph<'a>,
+    city: CityGraphs<'a>,
 }
 
 /// A sensor moved out of routes that did not fit more often than this
@@ -305,8 +311,10 @@ enum Flown {
     Fits(Flight),
     /// Only with this many moves (over the limit).
     Over(usize),
-    /// Not at all (a sensor the move-level search cannot reach in the box).
-    Fails,
+    /// Not at all (a sensor the move-level search cannot reach in the
+    /// box): `stuck` is the sensor (world index) the beams could not get
+    /// to, when they said ([`plan::Unfinished`]).
+    Fails { stuck: Option<usize> },
 }
 
 /// Flies one route (its sensors in world order, so a one-route campus
@@ -328,12 +336,12 @@ fn fly_route(world: &World, route: &Route, fly: &Flying) -> Result<Flown, FleetE
     // layers are the same as with the real limit, and where it does not,
     // it says by how much.
     let sub = world.restricted(&sensors, clip).with_max_moves(limit + limit / 2);
-    let planned = plan::plan_complete_in(&sub, depot, &fly.cfg, Some(fly.shared))
+    let planned = plan::plan_complete_in(&sub, depot, &fly.cfg, Some(&fly.city))
         .map_err(|e| FleetError::Internal(e.to_string()))?;
     match planned {
-        Some(f) if f.moves().len() <= limit => rebuild(world, depot, &f, &sensors).map(Flown::Fits),
-        Some(f) => Ok(Flown::Over(f.moves().len())),
-        None => Ok(Flown::Fails),
+        Ok(f) if f.moves().len() <= limit => rebuild(world, depot, &f, &sensors).map(Flown::Fits),
+        Ok(f) => Ok(Flown::Over(f.moves().len())),
+        Err(plan::Unfinished { stuck }) => Ok(Flown::Fails { stuck: stuck.map(|k| sensors[k]) }),
     }
 }
 
@@ -408,20 +416,28 @@ fn fly_until_fit(
                     continue;
                 }
                 Flown::Over(m) => m as f64,
-                Flown::Fails => {
-                    // A sensor measured along streets the planning rule
-                    // does not fly is the likely reason: it gets a sortie
-                    // of its own (the full planner's fallback), the rest
-                    // of the route flies again as it is.
+                Flown::Fails { stuck } => {
+                    // The sensor the beams hovered before, unable to get
+                    // within read range of it, gets a sortie of its own
+                    // (the full planner's fallback finds ways the beam
+                    // misses, and it is then offered to the sorties near
+                    // it); the rest of the route flies again as it is.
+                    // Where the beams did not say, sensors measured along
+                    // streets the planning rule does not fly are the
+                    // likely reason.
                     let route = solver.route_at(k);
-                    let narrow: Vec<usize> = route
-                        .seq
-                        .iter()
-                        .map(|&s| s as usize)
-                        .filter(|&s| solver.costs().narrow(s))
-                        .collect();
-                    if !narrow.is_empty() && narrow.len() < route.seq.len() {
-                        for s in narrow {
+                    let culprits: Vec<usize> = match stuck {
+                        Some(s) => vec![s],
+                        None => route
+                            .seq
+                            .iter()
+                            .map(|&s| s as usize)
+                            .filter(|&s| solver.costs().narrow(s))
+                            .collect(),
+                    };
+                    if !culprits.is_empty() && culprits.len() < route.seq.len() {
+                        stats.sensors_stuck += culprits.len();
+                        for s in culprits {
                             solver.remove(s);
                             dropped.push(s);
                         }
@@ -566,7 +582,9 @@ pub fn plan_fleet_with(
     let costs = Costs::new(world);
     // The city's corner graph, measured once for every sortie's flight.
     let shared = costs.corner_graph();
-    let fly = Flying { cfg: flight_cfg, shared: &shared };
+    let bound_cell = std::sync::OnceLock::new();
+    let bound = || bound_cell.get_or_init(|| corners::bound_graph(world));
+    let fly = Flying { cfg: flight_cfg, city: CityGraphs { planning: &shared, bound: &bound } };
     stats.costs_seconds = t.elapsed().as_secs_f64();
     // Sensors no depot reaches by the estimates get a sortie of their own
     // later, with the full single-flight planner.
@@ -847,9 +865,11 @@ fn fly_alone(world: &World, i: usize, fly: &Flying) -> Option<(Sortie, bool)> {
         let sub = world.restricted(&[i], clip);
         // The order search first (as a route is flown); the full planner,
         // breadth-first fallback included, only where it fails.
-        let (flight, full) = match plan::plan_complete_in(&sub, depot, &fly.cfg, Some(fly.shared)) {
-            Ok(Some(f)) => (Some(f), false),
-            Ok(None) => (plan::plan_unbounded(&sub, depot, &fly.cfg).ok().map(|p| p.flight), true),
+        let (flight, full) = match plan::plan_complete_in(&sub, depot, &fly.cfg, Some(&fly.city)) {
+            Ok(Ok(f)) => (Some(f), false),
+            Ok(Err(_)) => {
+                (plan::plan_unbounded(&sub, depot, &fly.cfg).ok().map(|p| p.flight), true)
+            }
             Err(_) => (None, false),
         };
         let Some(flight) = flight else { continue };

@@ -261,10 +261,31 @@ impl<'a> Estimates<'a> {
 /// and returning to `start`. Returns the steps, or `None` if the beam died
 /// or ran out of moves.
 pub fn search(est: &Estimates, start: Point, cfg: &BeamConfig) -> Option<Vec<Step>> {
+    search_or_stuck(est, start, cfg).ok()
+}
+
+/// Where a beam that did not finish got stuck.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stuck {
+    /// The sensor (world index) the best partial flight of the last layer
+    /// still had to read first; `None` when it had read them all (it could
+    /// not get home) or the beam died at the start.
+    pub at: Option<usize>,
+}
+
+/// [`search`], saying on failure which sensor the beam could not get to:
+/// a beam that runs out of moves hovers at the one sensor it cannot reach
+/// (fleet sorties on real blocks), so the fleet's repair can move that
+/// sensor instead of guessing.
+pub fn search_or_stuck(
+    est: &Estimates,
+    start: Point,
+    cfg: &BeamConfig,
+) -> Result<Vec<Step>, Stuck> {
     let rules = est.world.rules();
     let steps: Vec<(f64, f64)> = Heading::ALL.iter().map(|&h| rules.step(h)).collect();
     let layers = layers(est, start, cfg, &steps)?;
-    Some(backtrack(&layers))
+    Ok(backtrack(&layers))
 }
 
 /// The moves the same beam needs along `est`'s order when a move may go
@@ -286,18 +307,19 @@ pub fn moves_with_directions(
             (l * rad.cos(), l * rad.sin())
         })
         .collect();
-    layers(est, start, cfg, &steps).map(|layers| layers.len() - 1)
+    layers(est, start, cfg, &steps).ok().map(|layers| layers.len() - 1)
 }
 
 /// The beam itself, over the move vectors `steps` (at most `u16::MAX`):
 /// every layer of partial flights up to the one holding the finished
-/// flight (alone), or `None` if the beam died or ran out of moves.
+/// flight (alone), or where it got stuck if the beam died or ran out of
+/// moves.
 fn layers(
     est: &Estimates,
     start: Point,
     cfg: &BeamConfig,
     steps: &[(f64, f64)],
-) -> Option<Vec<Vec<Node>>> {
+) -> Result<Vec<Vec<Node>>, Stuck> {
     let order = est.order;
     let m = order.len();
     let sensors = est.world.sensors();
@@ -309,8 +331,16 @@ fn layers(
     let mut seen: FxHashSet<(u16, u64, i64, i64)> = FxHashSet::default();
     let inv_cell = 1.0 / cfg.cell;
     let mut near: Vec<usize> = Vec::new();
+    // The layers are sorted best first: the first node of the last one is
+    // the best partial flight.
+    let stuck = |layers: &[Vec<Node>]| Stuck {
+        at: layers
+            .last()
+            .and_then(|l| l.first())
+            .and_then(|n| order.get(usize::from(n.next)).copied()),
+    };
     for _depth in 0..max_moves {
-        let layer = layers.last()?;
+        let layer = layers.last().ok_or(Stuck { at: None })?;
         cands.clear();
         for (pi, node) in layer.iter().enumerate() {
             let next = usize::from(node.next);
@@ -355,14 +385,14 @@ fn layers(
                     };
                     if next == m && rules.in_return_range(to, start) {
                         layers.push(vec![child]);
-                        return Some(layers);
+                        return Ok(layers);
                     }
                     cands.push((est.h(to, next, mask), child));
                 }
             }
         }
         if cands.is_empty() {
-            return None;
+            return Err(stuck(&layers));
         }
         let keep = (cfg.width * 4).min(cands.len());
         if keep < cands.len() {
@@ -390,7 +420,7 @@ fn layers(
         }
         layers.push(new_layer);
     }
-    None
+    Err(stuck(&layers))
 }
 
 fn backtrack(layers: &[Vec<Node>]) -> Vec<Step> {

@@ -5,6 +5,8 @@
 //! corner graph can be measured once ([`CornerGraph`], by the fleet) and
 //! shared by the flights planned in its clipped parts.
 
+use std::borrow::Cow;
+
 use rustc_hash::FxHashMap;
 
 use crate::geometry::Point;
@@ -19,7 +21,7 @@ use crate::geometry::Point;
 /// zones outside it. Corners it does not hold are tested as usual.
 pub struct CornerGraph<'a> {
     at: FxHashMap<(u64, u64), u32>,
-    adj: &'a [Vec<(u32, f64)>],
+    adj: Cow<'a, [Vec<(u32, f64)>]>,
     radius_moves: f64,
 }
 
@@ -27,10 +29,20 @@ impl<'a> CornerGraph<'a> {
     /// The graph of corners `pts` whose neighbours within `radius_moves`
     /// moves are `adj` (each with its length; the lists are read as they
     /// are, so they need not be symmetric); the planning graphs use it only
-    /// when that is [`SPARSE_RADIUS_MOVES`].
+    /// when that is [`SPARSE_RADIUS_MOVES`]. The corners must be distinct.
     pub fn new(pts: &[Point], adj: &'a [Vec<(u32, f64)>], radius_moves: f64) -> CornerGraph<'a> {
         let at = pts.iter().enumerate().map(|(i, p)| (key(*p), i as u32)).collect();
-        CornerGraph { at, adj, radius_moves }
+        CornerGraph { at, adj: Cow::Borrowed(adj), radius_moves }
+    }
+
+    /// [`CornerGraph::new`], owning its lists.
+    pub fn owned(
+        pts: &[Point],
+        adj: Vec<Vec<(u32, f64)>>,
+        radius_moves: f64,
+    ) -> CornerGraph<'static> {
+        let at = pts.iter().enumerate().map(|(i, p)| (key(*p), i as u32)).collect();
+        CornerGraph { at, adj: Cow::Owned(adj), radius_moves }
     }
 }
 

@@ -339,10 +339,8 @@ fn bend_corners(v: &[Point], free_inside: bool, inflate: f64, out: &mut Vec<Poin
     let ccw = (ring_area2(v) > 0.0) != free_inside;
     for i in 0..n {
         let (prev, cur, next) = (v[(i + n - 1) % n], v[i], v[(i + 1) % n]);
-        let cross = (cur.x - prev.x) * (next.y - cur.y) - (cur.y - prev.y) * (next.x - cur.x);
         // Only convex corners can be bends of a shortest path.
-        let convex = if ccw { cross > 0.0 } else { cross < 0.0 };
-        if !convex {
+        if !convex(prev, cur, next, ccw) {
             continue;
         }
         let norm = |dx: f64, dy: f64| {
@@ -408,6 +406,61 @@ pub(crate) fn anchor_outside(world: &World, t: Point, inflate: f64) -> Option<Po
 /// ([`Geodesic::to_target`]).
 const CHECKED_VIA_ZONES: usize = 16;
 
+/// The zones' own corners where a shortest way round them may bend (as
+/// [`planning_corners`], not pushed off): the convex corners of the outer
+/// rings and the reflex corners of the holes. A way never bends at a
+/// corner pointing into its zone, and real blocks have many. Each comes
+/// as `[previous, corner, next]` along its ring: the wedge of the zone
+/// (or the hole's free side) at it.
+pub fn zone_wedges(zones: &[NoFlyZone]) -> Vec<[Point; 3]> {
+    let mut out = Vec::new();
+    for z in zones {
+        for (k, v) in z.polygon.rings().iter().enumerate() {
+            let n = v.len();
+            let ccw = (ring_area2(v) > 0.0) != (k > 0);
+            for i in 0..n {
+                let (prev, cur, next) = (v[(i + n - 1) % n], v[i], v[(i + 1) % n]);
+                if convex(prev, cur, next, ccw) {
+                    out.push([prev, cur, next]);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Is `cur` a convex corner of a ring turning `ccw` (anticlockwise) or not?
+fn convex(prev: Point, cur: Point, next: Point, ccw: bool) -> bool {
+    let cross = (cur.x - prev.x) * (next.y - cur.y) - (cur.y - prev.y) * (next.x - cur.x);
+    if ccw {
+        cross > 0.0
+    } else {
+        cross < 0.0
+    }
+}
+
+/// Can a shortest way round the zones pass corner `w[1]` (its wedge `w`)
+/// along the line to `to`? Only if the line keeps the corner's two
+/// neighbours on one side (it touches the corner, it does not cut it): a
+/// way that bends at a corner leaves along such a tangent. A corner-to-
+/// corner edge that is not tangent at both ends is on no shortest way.
+pub fn tangent_at(w: &[Point; 3], to: Point) -> bool {
+    let [a, v, b] = *w;
+    let side = |p: Point| (to.x - v.x) * (p.y - v.y) - (to.y - v.y) * (p.x - v.x);
+    side(a) * side(b) >= 0.0
+}
+
+/// The corner graphs of a whole city, measured once for the planning
+/// graphs of all the flights planned in its clipped parts (the fleet's).
+pub struct CityGraphs<'a> {
+    /// Corners that see each other by the planning rule.
+    pub planning: &'a CornerGraph<'a>,
+    /// Zone corners that see each other by the bound rule: a planning
+    /// graph needs it only where a target has no planning way (its relaxed
+    /// estimates), so it is measured on first use.
+    pub bound: &'a (dyn Fn() -> &'a CornerGraph<'a> + Sync),
+}
+
 impl Geodesic {
     /// Builds the graph for `targets` under `kind`.
     ///
@@ -422,8 +475,8 @@ impl Geodesic {
     /// The planning graph of `world`, a box clipped from the city whose
     /// corner graph is `shared`: [`Geodesic::new`], with the pairs of
     /// corners the shared graph holds looked up instead of tested.
-    pub fn planning_in(world: &World, targets: &[Point], shared: &CornerGraph) -> Geodesic {
-        Geodesic::build(Kind::Planning, world, targets, false, Some(shared))
+    pub fn planning_in(world: &World, targets: &[Point], city: &CityGraphs) -> Geodesic {
+        Geodesic::build(Kind::Planning, world, targets, false, Some(city))
     }
 
     /// [`Geodesic::new`]; `exact` joins every pair of corners however many
@@ -434,7 +487,7 @@ impl Geodesic {
         world: &World,
         targets: &[Point],
         exact: bool,
-        shared: Option<&CornerGraph>,
+        city: Option<&CityGraphs>,
     ) -> Geodesic {
         let zones = world.zones();
         let area = world.area();
@@ -462,9 +515,10 @@ impl Geodesic {
                     area.contains_strictly(p) && !zones.iter().any(|z| z.polygon.contains_closed(p))
                 })
                 .collect(),
-            Kind::Bound => {
+            Kind::Bound if exact => {
                 zones.iter().flat_map(|z| z.polygon.rings().iter().flatten().copied()).collect()
             }
+            Kind::Bound => zone_wedges(zones).into_iter().map(|[_, v, _]| v).collect(),
         };
         let nv = verts.len();
         let nt = targets.len();
@@ -473,6 +527,10 @@ impl Geodesic {
             targets.iter().map(|&t| verts.iter().map(|&v| clear(t, v)).collect()).collect();
         let tv = if !exact && nv > DENSE_CORNERS {
             let radius = SPARSE_RADIUS_MOVES * world.rules().move_length();
+            let shared = city.map(|c| match kind {
+                Kind::Planning => c.planning,
+                Kind::Bound => (c.bound)(),
+            });
             sparse_fields(&verts, targets, &extra, &sees, radius, shared, &clear)
         } else {
             dense_fields(&verts, targets, &extra, &sees, &clear)
@@ -510,7 +568,7 @@ impl Geodesic {
         let relaxed = (kind == Kind::Planning && tt.iter().any(|d| d.is_infinite())).then(|| {
             // Only an estimate here: on a city's corners (tens of
             // thousands) all pairs would take hours.
-            let relaxed = Geodesic::build(Kind::Bound, world, raw_targets, false, None);
+            let relaxed = Geodesic::build(Kind::Bound, world, raw_targets, false, city);
             for (d, r) in tt.iter_mut().zip(&relaxed.tt) {
                 if d.is_infinite() {
                     *d = *r;
@@ -703,182 +761,4 @@ impl Geodesic {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::geometry::Polygon;
-
-    const BIG: Rect = Rect { min_x: -10.0, min_y: -10.0, max_x: 10.0, max_y: 10.0 };
-
-    /// A campus-rules world over `BIG` with these zones (and one sensor
-    /// far away, as a world needs one).
-    fn world(zones: &[NoFlyZone]) -> World {
-        let s = crate::world::Sensor {
-            location: "far.away.sensor".into(),
-            position: Point::new(9.0, 9.0),
-            battery: 50.0,
-            reading: crate::world::Reading::Value(1.0),
-        };
-        World::new(vec![s], zones.to_vec(), BIG).unwrap()
-    }
-
-    fn wall() -> Vec<NoFlyZone> {
-        // A thin wall from y = -1 to y = 1 at x = 0.
-        let poly = Polygon::new(&[
-            Point::new(-0.01, -1.0),
-            Point::new(0.01, -1.0),
-            Point::new(0.01, 1.0),
-            Point::new(-0.01, 1.0),
-        ])
-        .unwrap();
-        vec![NoFlyZone { name: "wall".into(), polygon: poly }]
-    }
-
-    #[test]
-    fn bound_distance_goes_round_the_wall_and_never_exceeds_planning() {
-        let zones = wall();
-        let t = [Point::new(-1.0, 0.0), Point::new(1.0, 0.0)];
-        let b = Geodesic::new(Kind::Bound, &world(&zones), &t);
-        let expected = 2.0 * (1.0f64 + 1.0).sqrt() - 0.0; // via (±0.01, ±1) approximately
-        assert!((b.between(0, 1) - expected).abs() < 0.03, "{}", b.between(0, 1));
-        let p = Geodesic::new(Kind::Planning, &world(&zones), &t);
-        assert!(p.between(0, 1) >= b.between(0, 1));
-        assert!(p.between(0, 1) < b.between(0, 1) + 1e-3);
-    }
-
-    #[test]
-    fn visible_targets_use_the_straight_line() {
-        let zones = wall();
-        let t = [Point::new(-1.0, 2.0), Point::new(1.0, 2.0)];
-        let g = Geodesic::new(Kind::Bound, &world(&zones), &t);
-        assert_eq!(g.between(0, 1), 2.0);
-    }
-
-    fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> NoFlyZone {
-        let poly = Polygon::new(&[
-            Point::new(x0, y0),
-            Point::new(x1, y0),
-            Point::new(x1, y1),
-            Point::new(x0, y1),
-        ])
-        .unwrap();
-        NoFlyZone { name: "box".into(), polygon: poly }
-    }
-
-    #[test]
-    fn the_bound_rule_blocks_deep_passages_and_frees_grazing_ones() {
-        let z = [square(0.0, 0.0, 1.0, 1.0)];
-        let bound = |a: (f64, f64), b: (f64, f64)| {
-            clear(Kind::Bound, &z, None, Point::new(a.0, a.1), Point::new(b.0, b.1))
-        };
-        // Corner to corner through the middle, and straight across.
-        assert!(!bound((0.0, 0.0), (1.0, 1.0)));
-        assert!(!bound((-1.0, 0.5), (2.0, 0.5)));
-        // From a corner into the interior, and a point segment inside.
-        assert!(!bound((0.0, 0.0), (0.5, 0.5)));
-        assert!(!bound((0.5, 0.5), (0.5, 0.5)));
-        // Along an edge, through a corner only, and wholly outside.
-        assert!(bound((-1.0, 0.0), (2.0, 0.0)));
-        assert!(bound((-1.0, 1.0), (1.0, -1.0)));
-        assert!(bound((2.0, 2.0), (3.0, 0.0)));
-        // The planning rule forbids touching.
-        assert!(!clear(Kind::Planning, &z, None, Point::new(-1.0, 0.0), Point::new(2.0, 0.0)));
-    }
-
-    #[test]
-    fn overlapping_zones_whose_corners_differ_by_rounding_still_connect() {
-        // A long post and a bar on top of it, the bar's top-left corner a
-        // rounding error off the post's (all four ways); the only short
-        // way from one side of the post to the other is over that corner.
-        let e = 1e-15;
-        for (dx, dy) in [(e, e), (-e, e), (e, -e), (-e, -e)] {
-            let zones = [square(0.0, -10.0, 0.1, 1.0), square(dx, 0.9, 1.0, 1.0 + dy)];
-            let t = [Point::new(0.5, 0.5), Point::new(-0.5, 0.5)];
-            let b = Geodesic::new(Kind::Bound, &world(&zones), &t);
-            let p = Geodesic::new(Kind::Planning, &world(&zones), &t);
-            let d = b.between(0, 1);
-            assert!(d.is_finite() && d <= p.between(0, 1), "{dx} {dy}: {d}");
-            // (0.5,0.5) → (1,0.9) → (1,1) → (0,1) → (-0.5,0.5).
-            let expected = 0.5f64.hypot(0.4) + 0.1 + 1.0 + 0.5f64.hypot(0.5);
-            assert!((d - expected).abs() < 1e-9, "{dx} {dy}: {d} vs {expected}");
-        }
-    }
-
-    #[test]
-    fn a_target_inside_a_zone_is_measured_through_a_point_outside_its_wall() {
-        // A 0.001 square; the target 0.00005 inside its top edge, the other
-        // target below the square.
-        let zones = [square(0.0, 0.0, 0.001, 0.001)];
-        let t = [Point::new(0.0005, 0.00095), Point::new(0.0005, -0.0005)];
-        let g = Geodesic::new(Kind::Planning, &world(&zones), &t);
-        let d = g.between(0, 1);
-        // Round a corner: at least the way to the top edge and back down.
-        assert!(d.is_finite() && d > 0.0005 + 0.001 + 0.00005, "{d}");
-        assert!(d < 0.0035, "{d}");
-        // From straight above, the distance is to the wall plus the way in.
-        let above = g.to_target(&world(&zones), Point::new(0.0005, 0.0015), 0);
-        assert!((above - 0.00055).abs() < 1e-4, "{above}");
-        // The bound graph never uses anchors: no way in (`bound` then uses
-        // the straight distance, as the read disk is not clear).
-        let b = Geodesic::new(Kind::Bound, &world(&zones), &t);
-        assert!(b.between(0, 1).is_infinite());
-    }
-
-    /// Two blocks with a slit of `gap` between them along direction
-    /// `angle` (degrees), and the segment through the slit's middle.
-    fn slit(gap: f64, angle: f64) -> (World, Point, Point) {
-        let (ux, uy) = (angle.to_radians().cos(), angle.to_radians().sin());
-        let (nx, ny) = (-uy, ux);
-        let block = |side: f64| {
-            // A 0.002 × 0.001 block beside the slit's axis.
-            let off = |along: f64, across: f64| {
-                Point::new(along * ux + across * nx, along * uy + across * ny)
-            };
-            let (near, far) = (side * gap / 2.0, side * (gap / 2.0 + 0.001));
-            let pts = [off(-0.001, near), off(0.001, near), off(0.001, far), off(-0.001, far)];
-            NoFlyZone { name: "block".into(), polygon: Polygon::new(&pts).unwrap() }
-        };
-        let w = world(&[block(1.0), block(-1.0)]);
-        let a = Point::new(-0.0012 * ux, -0.0012 * uy);
-        let b = Point::new(0.0012 * ux, 0.0012 * uy);
-        (w, a, b)
-    }
-
-    #[test]
-    fn slits_too_narrow_for_ten_degree_headings_are_refused() {
-        // 5° off every heading: a zig-zag needs L·sin 5° = 2.6e-5 of room.
-        let (w, a, b) = slit(2.5e-5, 45.0 + 5.0);
-        assert!(!w.segment_touches_zone(a, b));
-        assert!(narrow_passage(&w, a, b), "a 2.5e-5 slit 5° off the headings");
-        // 2° off: flying one heading drifts 2.4 × 0.002 × tan 2° = 7e-5 over the slit.
-        let (w, a, b) = slit(4e-5, 2.0);
-        assert!(narrow_passage(&w, a, b), "a 4e-5 slit 2° off east");
-        // Along a heading, drift is nothing: 4e-5 is flown straight.
-        let (w, a, b) = slit(4e-5, 30.0);
-        assert!(!narrow_passage(&w, a, b), "a 4e-5 slit along 30°");
-        // Wide enough for any zig-zag.
-        let (w, a, b) = slit(7e-5, 45.0 + 5.0);
-        assert!(!narrow_passage(&w, a, b), "a 7e-5 slit");
-        // A wall on one side only is no passage.
-        let (w, _, _) = slit(2.5e-5, 50.0);
-        let one = world(&w.zones()[..1]);
-        let (ux, uy) = (50f64.to_radians().cos(), 50f64.to_radians().sin());
-        let (c, d) = (Point::new(-0.0012 * ux, -0.0012 * uy), Point::new(0.0012 * ux, 0.0012 * uy));
-        assert!(!narrow_passage(&one, c, d));
-    }
-
-    #[test]
-    fn a_gap_too_narrow_for_planning_corners_still_gets_a_finite_estimate() {
-        // A wall across the area with a 1e-5 gap: the inflated corners at
-        // the gap fall inside the other half, those at the ends outside the
-        // area, so the planning graph alone connects nothing.
-        let g = 5e-6;
-        let zones = [square(-10.0, -0.01, -g, 0.01), square(g, -0.01, 10.0, 0.01)];
-        let t = [Point::new(-1.0, -1.0), Point::new(2.0, 1.0)];
-        let p = Geodesic::new(Kind::Planning, &world(&zones), &t);
-        let b = Geodesic::new(Kind::Bound, &world(&zones), &t);
-        let d = p.between(0, 1);
-        assert!(d.is_finite(), "{d}");
-        assert_eq!(d, b.between(0, 1));
-        assert!(p.to_target(&world(&zones), Point::new(0.5, -2.0), 1).is_finite());
-    }
-}
+mod tests;

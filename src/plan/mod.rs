@@ -219,9 +219,19 @@ struct Ctx<'a> {
     start: Point,
     /// Target index of the start in `graph`.
     start_target: usize,
+    /// Per sensor, how many beams that did not finish got stuck before
+    /// it ([`beam::Stuck`]): what a failed order search tells the fleet.
+    stuck: std::cell::RefCell<Vec<u32>>,
 }
 
-impl Ctx<'_> {
+impl<'a> Ctx<'a> {
+    /// The search context for `world`, whose `graph` has the sensors as
+    /// targets `0..n` and the start as target `n`.
+    fn new(world: &'a World, graph: &'a Geodesic, start: Point) -> Ctx<'a> {
+        let n = world.sensors().len();
+        Ctx { world, graph, start, start_target: n, stuck: std::cell::RefCell::new(vec![0; n]) }
+    }
+
     /// The relaxed (continuous) length of a flight along `order`, in moves.
     fn relaxed(&self, order: &[usize]) -> f64 {
         let centres: Vec<Point> = order.iter().map(|&i| self.world.sensors()[i].position).collect();
@@ -235,7 +245,26 @@ impl Ctx<'_> {
         let est = Estimates::new(self.world, self.graph, order, self.start_target);
         let rules = self.world.rules();
         let cfg = BeamConfig { width, cell: 2.0e-5 * rules.scale(), max_moves: rules.max_moves() };
-        beam::search(&est, self.start, &cfg)
+        match beam::search_or_stuck(&est, self.start, &cfg) {
+            Ok(steps) => Some(steps),
+            Err(beam::Stuck { at }) => {
+                if let Some(s) = at {
+                    if let Some(c) = self.stuck.borrow_mut().get_mut(s) {
+                        *c += 1;
+                    }
+                }
+                None
+            }
+        }
+    }
+
+    /// The sensor most beams got stuck before (the lowest index on ties),
+    /// if any beam got stuck before a sensor.
+    fn most_stuck(&self) -> Option<usize> {
+        let stuck = self.stuck.borrow();
+        let (at, &count) =
+            stuck.iter().enumerate().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(&a.0)))?;
+        (count > 0).then_some(at)
     }
 }
 
@@ -531,40 +560,53 @@ pub fn plan_complete(
     start: Point,
     cfg: &PlanConfig,
 ) -> Result<Option<Flight>, PlanError> {
-    plan_complete_in(world, start, cfg, None)
+    Ok(plan_complete_in(world, start, cfg, None)?.ok())
 }
 
-/// [`plan_complete`] for a world clipped from a city whose corner graph
-/// (`shared`, [`graph::CornerGraph`]) was measured once for all its
-/// flights.
+/// Why [`plan_complete_in`] found no complete flight.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Unfinished {
+    /// The sensor that most of the beams which did not finish could not
+    /// get to (they hovered before it until the move limit); `None` when
+    /// none stopped before a sensor, or there are more sensors than moves.
+    pub stuck: Option<usize>,
+}
+
+/// [`plan_complete`] for a world clipped from a city whose corner graphs
+/// (`city`, [`graph::CityGraphs`]) are measured once for all its flights,
+/// saying what stopped it when no beam finished.
 pub fn plan_complete_in(
     world: &World,
     start: Point,
     cfg: &PlanConfig,
-    shared: Option<&graph::CornerGraph>,
-) -> Result<Option<Flight>, PlanError> {
+    city: Option<&graph::CityGraphs>,
+) -> Result<Result<Flight, Unfinished>, PlanError> {
     FlightBuilder::new(world, start)?;
     let n = world.sensors().len();
     if n == 0 || n > world.rules().max_moves() {
-        return Ok(None);
+        return Ok(Err(Unfinished { stuck: None }));
     }
     let mut targets: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
     targets.push(start);
-    let graph = match shared {
-        Some(g) => Geodesic::planning_in(world, &targets, g),
+    let graph = match city {
+        Some(c) => Geodesic::planning_in(world, &targets, c),
         None => Geodesic::new(Kind::Planning, world, &targets),
     };
-    let ctx = Ctx { world, graph: &graph, start, start_target: n };
+    let ctx = Ctx::new(world, &graph, start);
     let all: Vec<usize> = (0..n).collect();
     let Some(steps) = portfolio(&ctx, &all, cfg.effort, cfg.seed) else {
-        return Ok(None);
+        return Ok(Err(Unfinished { stuck: ctx.most_stuck() }));
     };
     let mut b = FlightBuilder::new(world, start)?;
     for (h, r) in steps {
         b.step(h, r).map_err(PlanError::Internal)?;
     }
     let flight = b.finish();
-    Ok((flight.returned() && flight.reads() == n).then_some(flight))
+    if flight.returned() && flight.reads() == n {
+        Ok(Ok(flight))
+    } else {
+        Ok(Err(Unfinished { stuck: None }))
+    }
 }
 
 /// Plans the flight for `world` from `start`.
@@ -586,7 +628,7 @@ pub fn plan_unbounded(world: &World, start: Point, cfg: &PlanConfig) -> Result<P
     let mut targets: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
     targets.push(start);
     let graph = Geodesic::new(Kind::Planning, world, &targets);
-    let ctx = Ctx { world, graph: &graph, start, start_target: n };
+    let ctx = Ctx::new(world, &graph, start);
     let all: Vec<usize> = (0..n).collect();
     let mut warnings = Vec::new();
     let mut wanted = all.clone();
@@ -639,4 +681,29 @@ pub fn plan_unbounded(world: &World, start: Point, cfg: &PlanConfig) -> Result<P
         }
     }
     Ok(Plan { flight, warnings, lower_bound: None })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Rect;
+    use crate::world::Sensor;
+
+    /// A sensor 5 moves from the start and one 26 moves beyond it, with a
+    /// limit of 20 moves: in either order the beams read the near one
+    /// (first, or on the way) and run out of moves before the far one, and
+    /// the failed order search says so (what the fleet's repair moves out
+    /// of a route instead of guessing). Without the far one it flies.
+    #[test]
+    fn an_order_search_that_cannot_finish_says_which_sensor_stopped_it() {
+        let area = Rect { min_x: 0.0, min_y: 0.0, max_x: 0.01, max_y: 0.01 };
+        let spots = [(0.005, 0.0025), (0.005, 0.0093)];
+        let world = World::new(Sensor::at(&spots), vec![], area).unwrap().with_max_moves(20);
+        let cfg = PlanConfig { seed: 1, effort: Effort::Fast };
+        let start = Point::new(0.005, 0.001);
+        let got = plan_complete_in(&world, start, &cfg, None).unwrap();
+        assert_eq!(got.err(), Some(Unfinished { stuck: Some(1) }));
+        let near = world.restricted(&[0], None);
+        assert!(plan_complete_in(&near, start, &cfg, None).unwrap().is_ok());
+    }
 }
