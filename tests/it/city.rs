@@ -318,3 +318,53 @@ fn a_built_kotka_world_plans_legal_and_complete() {
         (v["total_moves"].as_f64().unwrap(), plan["lower_bound"].as_f64().unwrap());
     assert!(moves <= 1.6 * bound, "{moves} moves against a lower bound of {bound}");
 }
+
+/// 300 seeded random sensors over the Kotka extract, snapped 40 m, four
+/// depots (the README's `k300` world): legal, complete and within 1.65
+/// times its lower bound (1,531 moves against 949: 1.61; 1,615 before a
+/// flight whose beams all hovered before one sensor gave up that sensor
+/// alone, when the repair cut such routes by their costliest sensors and
+/// 8 of 33 sortie flights failed).
+#[test]
+fn a_random_kotka_world_of_300_sensors_plans_legal_complete_and_near_its_bound() {
+    if !slow_tests_enabled() {
+        eprintln!("note: set AQMAPS_SLOW_TESTS=1 to plan 300 random Kotka sensors (about 50 s)");
+        return;
+    }
+    let Some(osm) = shared("osm") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let pbf = osm.join("kotka-karhula.osm.pbf");
+    let tool = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tools/random_sensors.py");
+    let o = std::process::Command::new("python3")
+        .arg(tool)
+        .arg(&pbf)
+        .args(["--count", "300", "--prefix", "r", "--seed", "4"])
+        .output()
+        .expect("python3 runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = dir.path().join("k300.csv");
+    std::fs::write(&csv, &o.stdout).unwrap();
+    let depots = [
+        "west=60.5300,26.9433",
+        "east=60.5300,26.9567",
+        "north=60.5360,26.9480",
+        "south=60.5250,26.9500",
+    ];
+    let spec = Spec {
+        buildings: vec![pbf],
+        sensors: vec![csv],
+        depots: depots.iter().map(|s| s.to_string()).collect(),
+        ..Spec::default()
+    };
+    let (_, text) = built(&spec, Options { snap_m: Some(40.0), ..Options::default() });
+    let w = dir.path().join("k300.geojson");
+    std::fs::write(&w, text).unwrap();
+    let v = plan_and_referee(&w, &dir.path().join("plan"));
+    assert_eq!((v["legal"].as_bool(), v["complete"].as_bool()), (Some(true), Some(true)), "{v}");
+    let plan: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("plan/plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["sensors_read"].as_u64(), Some(300), "every sensor read");
+    let (moves, bound) =
+        (v["total_moves"].as_f64().unwrap(), plan["lower_bound"].as_f64().unwrap());
+    assert!(moves <= 1.65 * bound, "{moves} moves against a lower bound of {bound}");
+}
