@@ -420,8 +420,9 @@ fn fly_until_fit(
                     // The sensor the beams hovered before, unable to get
                     // within read range of it, gets a sortie of its own
                     // (the full planner's fallback finds ways the beam
-                    // misses, and it is then offered to the sorties near
-                    // it); the rest of the route flies again as it is.
+                    // misses; unless only that fallback reached it, it is
+                    // then offered to the sorties near it); the rest of
+                    // the route flies again as it is.
                     // Where the beams did not say, sensors measured along
                     // streets the planning rule does not fly are the
                     // likely reason.
@@ -436,7 +437,9 @@ fn fly_until_fit(
                             .collect(),
                     };
                     if !culprits.is_empty() && culprits.len() < route.seq.len() {
-                        stats.sensors_stuck += culprits.len();
+                        if stuck.is_some() {
+                            stats.sensors_stuck += 1;
+                        }
                         for s in culprits {
                             solver.remove(s);
                             dropped.push(s);
