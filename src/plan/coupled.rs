@@ -324,21 +324,14 @@ fn lp_directed(
     // order still has a 0/1 point of the same cost (its triple at `b`, or
     // the pooled one when its `δ` is 0), so this stays a relaxation, with a
     // tenth of the variables (about 10 % of the triples have `δ > 0`).
+    // The nearest `neighbours` on each side (pooling more can only lower
+    // the optimum), in node order.
     let valid = |a: usize, c: usize| a != c || m == 2;
-    for b in 1..m {
+    let lists = neighbour_lists(model, neighbours);
+    for (b, (ins, outs)) in lists.into_iter().enumerate().skip(1) {
         let others: Vec<usize> = (0..m).filter(|&o| o != b).collect();
-        let costly = |a: usize, c: usize| valid(a, c) && model.delta(a, b, c) > 0;
-        let mut ins: Vec<usize> =
-            others.iter().copied().filter(|&a| others.iter().any(|&c| costly(a, c))).collect();
-        let mut outs: Vec<usize> =
-            others.iter().copied().filter(|&c| others.iter().any(|&a| costly(a, c))).collect();
-        // Keep the nearest `neighbours` on each side (by leg cost; ties by
-        // node): pooling more can only lower the optimum.
-        ins.sort_by_key(|&a| (model.p[a][b], a));
-        ins.truncate(neighbours);
+        let (mut ins, mut outs) = (ins, outs);
         ins.sort_unstable();
-        outs.sort_by_key(|&c| (model.p[b][c], c));
-        outs.truncate(neighbours);
         outs.sort_unstable();
         if ins.is_empty() {
             continue; // no coupling at this sensor
