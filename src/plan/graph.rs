@@ -334,15 +334,8 @@ pub(crate) fn planning_corners(zones: &[NoFlyZone], area: &Area, inflate: f64) -
 /// The corners of `ring` that are convex as seen from its free side (the
 /// outside, or the inside when `free_inside`), pushed `inflate` into it.
 fn bend_corners(v: &[Point], free_inside: bool, inflate: f64, out: &mut Vec<Point>) {
-    let n = v.len();
-    // Free space inside a ring is free space outside the reversed ring.
-    let ccw = (ring_area2(v) > 0.0) != free_inside;
-    for i in 0..n {
-        let (prev, cur, next) = (v[(i + n - 1) % n], v[i], v[(i + 1) % n]);
-        // Only convex corners can be bends of a shortest path.
-        if !convex(prev, cur, next, ccw) {
-            continue;
-        }
+    let (ccw, bends) = ring_bends(v, free_inside);
+    for [prev, cur, next] in bends {
         let norm = |dx: f64, dy: f64| {
             let l = dx.hypot(dy);
             (dx / l, dy / l)
@@ -359,6 +352,19 @@ fn bend_corners(v: &[Point], free_inside: bool, inflate: f64, out: &mut Vec<Poin
         let d = inflate / cos_half;
         out.push(Point::new(cur.x + mx * d, cur.y + my * d));
     }
+}
+
+/// The corners of `ring` where a shortest path may bend (convex as seen
+/// from its free side), each as `[previous, corner, next]`, and whether the
+/// ring, seen from that side, turns anticlockwise.
+fn ring_bends(v: &[Point], free_inside: bool) -> (bool, impl Iterator<Item = [Point; 3]> + '_) {
+    let n = v.len();
+    // Free space inside a ring is free space outside the reversed ring.
+    let ccw = (ring_area2(v) > 0.0) != free_inside;
+    let bends = (0..n)
+        .map(move |i| [v[(i + n - 1) % n], v[i], v[(i + 1) % n]])
+        .filter(move |&[prev, cur, next]| convex(prev, cur, next, ccw));
+    (ccw, bends)
 }
 
 /// For the planning graph: where to measure to a target that lies inside
@@ -416,14 +422,7 @@ pub fn zone_wedges(zones: &[NoFlyZone]) -> Vec<[Point; 3]> {
     let mut out = Vec::new();
     for z in zones {
         for (k, v) in z.polygon.rings().iter().enumerate() {
-            let n = v.len();
-            let ccw = (ring_area2(v) > 0.0) != (k > 0);
-            for i in 0..n {
-                let (prev, cur, next) = (v[(i + n - 1) % n], v[i], v[(i + 1) % n]);
-                if convex(prev, cur, next, ccw) {
-                    out.push([prev, cur, next]);
-                }
-            }
+            out.extend(ring_bends(v, k > 0).1);
         }
     }
     out

@@ -189,12 +189,10 @@ fn ways_over_tangent_edges_alone_are_the_shortest_ways() {
         let pts: Vec<Point> = pts.iter().map(|&(x, y)| Point::new(x, y)).collect();
         NoFlyZone { name: "z".into(), polygon: Polygon::new(&pts).unwrap() }
     };
-    let rect = |x0: f64, y0: f64, x1: f64, y1: f64| poly(&[(x0, y0), (x1, y0), (x1, y1), (x0, y1)]);
-    let square = |x0: f64, y0: f64, x1: f64, y1: f64| {
-        vec![Point::new(x0, y0), Point::new(x1, y0), Point::new(x1, y1), Point::new(x0, y1)]
-    };
+    let ring = |z: NoFlyZone| z.polygon.rings()[0].clone();
     let holed =
-        Polygon::with_holes(&square(4.0, 4.0, 8.0, 8.0), &[square(5.0, 5.0, 7.0, 7.0)]).unwrap();
+        Polygon::with_holes(&ring(square(4.0, 4.0, 8.0, 8.0)), &[ring(square(5.0, 5.0, 7.0, 7.0))])
+            .unwrap();
     let zones = vec![
         poly(&[(-6.0, -6.0), (-2.0, -6.0), (-2.0, -5.0), (-5.0, -5.0), (-5.0, -1.0), (-6.0, -1.0)]),
         poly(&[
@@ -207,9 +205,9 @@ fn ways_over_tangent_edges_alone_are_the_shortest_ways() {
             (2.0, -2.0),
             (1.0, -2.0),
         ]),
-        rect(-3.0, 1.0, 0.0, 3.0),
-        rect(-1.0, 2.0, 1.5, 4.0),
-        rect(1.5, 0.5, 2.5, 2.0),
+        square(-3.0, 1.0, 0.0, 3.0),
+        square(-1.0, 2.0, 1.5, 4.0),
+        square(1.5, 0.5, 2.5, 2.0),
         NoFlyZone { name: "holed".into(), polygon: holed },
     ];
     let wedges = zone_wedges(&zones);
