@@ -116,23 +116,31 @@ pub fn bound_graph(world: &World) -> CornerGraph<'static> {
     let tangent = |i: usize, to: Point| of[i].iter().any(|w| tangent_at(w, to));
     let radius = RADIUS_MOVES * world.rules().move_length();
     let grid = PointGrid::new(&pts);
-    let adj: Vec<Vec<(u32, f64)>> = (0..pts.len())
+    let adj = adjacency(&pts, &grid, radius, |i, j| {
+        let (p, q) = (pts[i], pts[j]);
+        tangent(i, q) && tangent(j, p) && clear_in(Kind::Bound, world, None, p, q)
+    });
+    CornerGraph::owned(&pts, adj, RADIUS_MOVES)
+}
+
+/// For each of `pts` (indexed by `grid`), the others within `radius` that
+/// `joined(i, j)` accepts, with their distances, in parallel.
+fn adjacency(
+    pts: &[Point],
+    grid: &PointGrid,
+    radius: f64,
+    joined: impl Fn(usize, usize) -> bool + Sync,
+) -> Vec<Vec<(u32, f64)>> {
+    (0..pts.len())
         .into_par_iter()
         .map(|i| {
-            let p = pts[i];
-            grid.within(&pts, p, radius)
+            grid.within(pts, pts[i], radius)
                 .into_iter()
-                .filter(|&j| j as usize != i)
-                .filter(|&j| {
-                    let q = pts[j as usize];
-                    tangent(i, q) && tangent(j as usize, p)
-                })
-                .filter(|&j| clear_in(Kind::Bound, world, None, p, pts[j as usize]))
-                .map(|j| (j, p.dist(pts[j as usize])))
+                .filter(|&j| j as usize != i && joined(i, j as usize))
+                .map(|j| (j, pts[i].dist(pts[j as usize])))
                 .collect()
         })
-        .collect();
-    CornerGraph::owned(&pts, adj, RADIUS_MOVES)
+        .collect()
 }
 
 /// The goal of a search: a node index past the corners.
@@ -150,19 +158,7 @@ impl<'w> Corners<'w> {
         let radius = RADIUS_MOVES * world.rules().move_length();
         let grid = PointGrid::new(&pts);
         let mut c = Corners { world, pts, grid, radius, adj: Vec::new(), open: Vec::new() };
-        let adj: Vec<Vec<(u32, f64)>> = (0..c.pts.len())
-            .into_par_iter()
-            .map(|i| {
-                let p = c.pts[i];
-                c.within(p)
-                    .into_iter()
-                    .filter(|&j| j as usize != i)
-                    .filter(|&j| c.clear(p, c.pts[j as usize]))
-                    .map(|j| (j, p.dist(c.pts[j as usize])))
-                    .collect()
-            })
-            .collect();
-        c.adj = adj;
+        c.adj = adjacency(&c.pts, &c.grid, radius, |i, j| c.clear(c.pts[i], c.pts[j]));
         c.open = c.open_corners();
         c
     }
