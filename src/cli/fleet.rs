@@ -182,6 +182,7 @@ pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
                 "sensors_moved": st.sensors_moved,
                 "sensors_stuck": st.sensors_stuck,
                 "singles_absorbed": st.singles_absorbed,
+                "singles_spliced": st.singles_spliced,
                 "unrouted": st.unrouted,
                 "pairs_measured": st.pairs_measured,
                 "single_sensor_sorties": plan.sorties.iter().filter(|s| s.flight.reads() == 1).count(),

@@ -37,6 +37,12 @@ impl Heading {
     pub fn index(self) -> usize {
         usize::from(self.0 / 10)
     }
+
+    /// The heading back: 180° round (a move and then one of this heading
+    /// end where the first began, up to rounding).
+    pub fn opposite(self) -> Heading {
+        Heading((self.0 + 180) % 360)
+    }
 }
 
 #[cfg(test)]
@@ -49,5 +55,12 @@ mod tests {
         assert!(Heading::new(360).is_none());
         assert!(Heading::new(15).is_none());
         assert_eq!(Heading::ALL[35].degrees(), 350);
+    }
+
+    #[test]
+    fn the_opposite_heading_points_back() {
+        assert_eq!(Heading::ALL[0].opposite().degrees(), 180);
+        assert_eq!(Heading::ALL[20].opposite().degrees(), 20);
+        assert!(Heading::ALL.iter().all(|h| h.opposite().opposite() == *h && h.opposite() != *h));
     }
 }

@@ -80,71 +80,136 @@ fn bfs(
     radius: f64,
     goal: impl Fn(Point) -> bool,
 ) -> Option<(Vec<Heading>, Point)> {
-    let scale = world.rules().scale();
-    bfs_cell(world, from, max_depth, targets, radius, &goal, CELL * scale)
-        .or_else(|| bfs_cell(world, from, max_depth, targets, radius, &goal, FINE * scale))
+    bfs_from(world, &[from], max_depth, targets, radius, goal).map(|(_, path, end)| (path, end))
 }
 
-/// [`bfs`] with one merge cell: if the merged search does not find the
-/// goal, exact tails of up to [`TAIL`] moves from every position reached
-/// near a target are tried, nearest to the start first.
+/// [`bfs`] from several starts at once: the way found starts at
+/// `starts[k]`, returned first. Starts in one merge cell count as the
+/// first of them.
+fn bfs_from(
+    world: &World,
+    starts: &[Point],
+    max_depth: usize,
+    targets: &[Point],
+    radius: f64,
+    goal: impl Fn(Point) -> bool,
+) -> Option<(usize, Vec<Heading>, Point)> {
+    let scale = world.rules().scale();
+    bfs_cell(world, starts, max_depth, targets, radius, &goal, CELL * scale)
+        .or_else(|| bfs_cell(world, starts, max_depth, targets, radius, &goal, FINE * scale))
+}
+
+/// A position the search reached: where, from which node (`u32::MAX` for
+/// a start, whose index in the starts `start` then holds), by which
+/// heading, after how many moves.
+struct Node {
+    at: Point,
+    from: u32,
+    start: u32,
+    heading: u8,
+    depth: u32,
+}
+
+/// [`bfs_from`] with one merge cell: if the merged search does not find
+/// the goal, exact tails of up to [`TAIL`] moves from every position
+/// reached near a target are tried, nearest to a start first.
 fn bfs_cell(
     world: &World,
-    from: Point,
+    starts: &[Point],
     max_depth: usize,
     targets: &[Point],
     radius: f64,
     goal: &impl Fn(Point) -> bool,
     cell: f64,
-) -> Option<(Vec<Heading>, Point)> {
-    let mut nodes: Vec<(Point, u32, u8, u32)> = vec![(from, u32::MAX, 0, 0)];
+) -> Option<(usize, Vec<Heading>, Point)> {
+    let mut nodes: Vec<Node> = Vec::new();
     let mut seen: HashSet<(i64, i64)> = HashSet::new();
-    seen.insert(key(from, cell));
-    let mut queue = VecDeque::from([(0usize, 0usize)]);
-    let path_to = |nodes: &[(Point, u32, u8, u32)], mut i: usize| {
+    let mut queue = VecDeque::new();
+    for (k, &p) in starts.iter().enumerate() {
+        if seen.insert(key(p, cell)) {
+            nodes.push(Node { at: p, from: u32::MAX, start: k as u32, heading: 0, depth: 0 });
+            queue.push_back((nodes.len() - 1, 0usize));
+        }
+    }
+    // The start and the headings of the way to node `i`.
+    let path_to = |nodes: &[Node], mut i: usize| {
         let mut path = Vec::new();
-        while nodes[i].1 != u32::MAX {
-            path.push(Heading::ALL[usize::from(nodes[i].2)]);
-            i = nodes[i].1 as usize;
+        while nodes[i].from != u32::MAX {
+            path.push(Heading::ALL[usize::from(nodes[i].heading)]);
+            i = nodes[i].from as usize;
         }
         path.reverse();
-        path
+        (nodes[i].start as usize, path)
     };
     while let Some((idx, depth)) = queue.pop_front() {
         if depth >= max_depth {
             continue;
         }
-        let p = nodes[idx].0;
+        let p = nodes[idx].at;
         for h in Heading::ALL {
             let q = world.rules().apply(h, p);
             if !world.move_is_legal(p, q) {
                 continue;
             }
             if goal(q) {
-                let mut path = path_to(&nodes, idx);
+                let (start, mut path) = path_to(&nodes, idx);
                 path.push(h);
-                return Some((path, q));
+                return Some((start, path, q));
+            }
+            // A position too far from every target to reach one in the
+            // moves left is no way to the goal.
+            let reach = radius + (max_depth - depth - 1) as f64 * world.rules().move_length();
+            if !targets.iter().any(|t| q.dist(*t) < reach) {
+                continue;
             }
             if seen.insert(key(q, cell)) {
-                nodes.push((q, idx as u32, h.index() as u8, depth as u32 + 1));
+                let node = Node {
+                    at: q,
+                    from: idx as u32,
+                    start: 0,
+                    heading: h.index() as u8,
+                    depth: depth as u32 + 1,
+                };
+                nodes.push(node);
                 queue.push_back((nodes.len() - 1, depth + 1));
             }
         }
     }
     let near = radius + TAIL as f64 * world.rules().move_length();
-    for (i, &(p, _, _, depth)) in nodes.iter().enumerate() {
-        let left = TAIL.min(max_depth.saturating_sub(depth as usize));
-        if left == 0 || !targets.iter().any(|t| p.dist(*t) < near) {
+    for (i, node) in nodes.iter().enumerate() {
+        let left = TAIL.min(max_depth.saturating_sub(node.depth as usize));
+        if left == 0 || !targets.iter().any(|t| node.at.dist(*t) < near) {
             continue;
         }
         let mut end_path = Vec::new();
-        if let Some(end) = tail(world, p, left, targets, radius, goal, &mut end_path) {
-            let mut path = path_to(&nodes, i);
+        if let Some(end) = tail(world, node.at, left, targets, radius, goal, &mut end_path) {
+            let (start, mut path) = path_to(&nodes, i);
             path.extend(end_path);
-            return Some((path, end));
+            return Some((start, path, end));
         }
     }
     None
+}
+
+/// The shortest way the search finds from one of `starts` (positions of a
+/// flight) to a position within read range of sensor `sensor`, in at most
+/// `max_depth` moves: the index of the start it leaves from and the
+/// headings. Flown there and back again (each heading reversed, in reverse
+/// order), it is a detour that reads the sensor on the way (see
+/// `fleet::splice`).
+pub fn detour(
+    world: &World,
+    starts: &[Point],
+    sensor: usize,
+    max_depth: usize,
+) -> Option<(usize, Vec<Heading>)> {
+    let rules = world.rules();
+    let s = world.sensors().get(sensor)?.position;
+    if max_depth == 0 || starts.is_empty() {
+        return None;
+    }
+    bfs_from(world, starts, max_depth, &[s], rules.read_range(), |q| rules.in_read_range(q, s))
+        .map(|(k, path, _)| (k, path))
 }
 
 /// Which sensors can be read from `start` at all (a read position is

@@ -320,11 +320,12 @@ fn a_built_kotka_world_plans_legal_and_complete() {
 }
 
 /// 300 seeded random sensors over the Kotka extract, snapped 40 m, four
-/// depots (the README's `k300` world): legal, complete and within 1.65
-/// times its lower bound (1,531 moves against 949: 1.61; 1,615 before a
-/// flight whose beams all hovered before one sensor gave up that sensor
-/// alone, when the repair cut such routes by their costliest sensors and
-/// 8 of 33 sortie flights failed).
+/// depots (the README's `k300` world): legal, complete and within 1.6
+/// times its lower bound (1,480 moves against 949: 1.56; 1,531, 1.61,
+/// before its two loners were spliced into another sortie's flight, and
+/// 1,615 before a flight whose beams all hovered before one sensor gave up
+/// that sensor alone, when the repair cut such routes by their costliest
+/// sensors and 8 of 33 sortie flights failed).
 #[test]
 fn a_random_kotka_world_of_300_sensors_plans_legal_complete_and_near_its_bound() {
     if !slow_tests_enabled() {
@@ -366,5 +367,5 @@ fn a_random_kotka_world_of_300_sensors_plans_legal_complete_and_near_its_bound()
     assert_eq!(plan["sensors_read"].as_u64(), Some(300), "every sensor read");
     let (moves, bound) =
         (v["total_moves"].as_f64().unwrap(), plan["lower_bound"].as_f64().unwrap());
-    assert!(moves <= 1.65 * bound, "{moves} moves against a lower bound of {bound}");
+    assert!(moves <= 1.6 * bound, "{moves} moves against a lower bound of {bound}");
 }

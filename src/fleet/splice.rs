@@ -1,0 +1,225 @@
+//! Splicing a lone sensor into another sortie's flight. A sensor still on a
+//! sortie of its own at the end (no route kept it, and no other sortie took
+//! it when flown again with it, or it was not offered because only the
+//! breadth-first fallback reached it: a notch behind a gap the estimates
+//! refuse) is read by a detour from a position another sortie already
+//! flies through: out by the shortest way the breadth-first search finds,
+//! back by the same moves reversed, and on with the rest of that flight
+//! unchanged. A sortie whose flight already ends a move within read range
+//! of it, reading nothing there, reads it there for no move at all.
+//!
+//! Taken only where it saves moves and the host stays within the limit;
+//! the host's flight is rebuilt move by move in the full world, so a splice
+//! is legal or not taken. No orders are planned here (the host's reads
+//! stay as they were) and nothing is written.
+
+use rayon::prelude::*;
+
+use super::costs::Costs;
+use super::{estimate_along, FleetStats, Sortie};
+use crate::flight::{Flight, FlightBuilder};
+use crate::geometry::Heading;
+use crate::plan::fallback;
+use crate::world::World;
+
+/// Reads the sensor of every single-sensor sortie in another sortie's
+/// flight where that saves moves, the one that adds fewest (the earlier
+/// sortie on a tie). Singles are taken in sensor order, so a host's new
+/// flight is the one the next single is spliced into. Deterministic:
+/// every host is tried, whatever the number of threads.
+pub(super) fn splice_singles(
+    world: &World,
+    costs: &Costs,
+    sorties: &mut Vec<Sortie>,
+    stats: &mut FleetStats,
+) {
+    let mut singles: Vec<usize> = sorties
+        .iter()
+        .filter(|s| s.flight.reads() == 1)
+        .filter_map(|s| s.flight.moves().iter().find_map(|m| m.read))
+        .collect();
+    singles.sort_unstable();
+    for i in singles {
+        let Some(own) = sorties.iter().position(|s| s.flight.reads() == 1 && s.flight.was_read(i))
+        else {
+            continue;
+        };
+        // Adding as many moves as flying it alone takes saves nothing.
+        let most = sorties[own].flight.moves().len().saturating_sub(1);
+        let tried: Vec<(usize, Option<Flight>)> = (0..sorties.len())
+            .into_par_iter()
+            .filter(|&k| k != own)
+            .map(|k| (k, spliced(world, &sorties[k].flight, i, most)))
+            .collect();
+        let mut best: Option<(usize, usize, Flight)> = None; // (added, host, flight)
+        for (k, f) in tried {
+            if let Some(f) = f {
+                let added = f.moves().len() - sorties[k].flight.moves().len();
+                if best.as_ref().is_none_or(|b| added < b.0) {
+                    best = Some((added, k, f));
+                }
+            }
+        }
+        if let Some((_, k, f)) = best {
+            sorties[k].estimate = estimate_along(costs, sorties[k].depot, &f);
+            sorties[k].flight = f;
+            sorties.remove(own);
+            stats.singles_spliced += 1;
+        }
+    }
+}
+
+/// Flight `host` with sensor `sensor` read on the way, adding at most
+/// `most` moves and keeping within the move limit: read at the end of a
+/// move that reads nothing yet, if one ends in range; otherwise by the
+/// shortest detour the breadth-first search finds from a position of the
+/// flight, there and back. `None` when there is none, or when the rebuilt
+/// flight is refused (a move that grazes a zone within rounding, say) or
+/// no longer returns.
+fn spliced(world: &World, host: &Flight, sensor: usize, most: usize) -> Option<Flight> {
+    let rules = world.rules();
+    let s = world.sensors()[sensor].position;
+    let moves = host.moves();
+    if host.was_read(sensor) {
+        return None;
+    }
+    if let Some(j) = moves.iter().position(|m| m.read.is_none() && rules.in_read_range(m.to, s)) {
+        return rebuilt(world, host, j + 1, &[], sensor);
+    }
+    let depth = (rules.max_moves().saturating_sub(moves.len()) / 2).min(most / 2);
+    if depth == 0 {
+        return None;
+    }
+    // Only positions the detour can get within read range from.
+    let reach = depth as f64 * rules.move_length() + rules.read_range();
+    let (at, starts): (Vec<usize>, Vec<_>) =
+        host.positions().into_iter().enumerate().filter(|(_, p)| p.dist(s) < reach).unzip();
+    let (k, out) = fallback::detour(world, &starts, sensor, depth)?;
+    rebuilt(world, host, at[k], &out, sensor)
+}
+
+/// `host`'s first `j` moves, then `out` (reading `sensor` at its end) and
+/// `out` reversed back, then the rest of `host`'s moves; an empty `out`
+/// reads `sensor` at the end of move `j` (counted from 1) instead. `None`
+/// if a step is refused or the flight no longer ends within return range.
+fn rebuilt(
+    world: &World,
+    host: &Flight,
+    j: usize,
+    out: &[Heading],
+    sensor: usize,
+) -> Option<Flight> {
+    let detour = |b: &mut FlightBuilder| -> Option<()> {
+        for (n, &h) in out.iter().enumerate() {
+            b.step(h, (n + 1 == out.len()).then_some(sensor)).ok()?;
+        }
+        for &h in out.iter().rev() {
+            b.step(h.opposite(), None).ok()?;
+        }
+        Some(())
+    };
+    let moves = host.moves();
+    let mut b = FlightBuilder::new(world, host.start()).ok()?;
+    for (n, m) in moves.iter().enumerate() {
+        if n == j {
+            detour(&mut b)?;
+        }
+        let read = if out.is_empty() && n + 1 == j { Some(sensor) } else { m.read };
+        b.step(m.heading, read).ok()?;
+    }
+    if j == moves.len() {
+        detour(&mut b)?;
+    }
+    let f = b.finish();
+    f.returned().then_some(f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Area, Point, Rect};
+    use crate::world::{Depot, Rules, Sensor, WorldParts};
+
+    /// Open ground, a depot at (0.005, 0.005) and sensors at `sensors`;
+    /// campus rules but `max_moves`.
+    fn world(sensors: &[(f64, f64)], max_moves: usize) -> World {
+        let c = Rules::campus();
+        World::build(WorldParts {
+            sensors: Sensor::at(sensors),
+            zones: vec![],
+            area: Area::rect(Rect { min_x: 0.0, min_y: 0.0, max_x: 0.02, max_y: 0.02 }),
+            rules: Rules::new(c.move_length(), c.read_range(), c.return_range(), max_moves)
+                .unwrap(),
+            depots: vec![Depot { name: "d".into(), position: Point::new(0.005, 0.005) }],
+            name: None,
+            date: None,
+        })
+        .unwrap()
+    }
+
+    /// A sortie from the depot flying `legs` (heading, moves) in turn and
+    /// reading `reads` (move number from 1, sensor).
+    fn sortie(w: &World, legs: &[(u16, usize)], reads: &[(usize, usize)]) -> Sortie {
+        let mut b = FlightBuilder::new(w, w.depots()[0].position).unwrap();
+        let headings = legs.iter().flat_map(|&(h, n)| std::iter::repeat_n(h, n));
+        for (n, h) in headings.enumerate() {
+            let read = reads.iter().find(|r| r.0 == n + 1).map(|r| r.1);
+            b.step(Heading::new(h).unwrap(), read).unwrap();
+        }
+        let flight = b.finish();
+        assert!(flight.returned());
+        Sortie { depot: 0, flight, estimate: None, alone: false }
+    }
+
+    /// Sensor 0 due north, 10 moves out; sensor 1 two moves east of the
+    /// fifth position on the way; the host flies north and straight back.
+    fn day(max_moves: usize) -> (World, Vec<Sortie>) {
+        let w = world(&[(0.005, 0.008), (0.0057, 0.0065)], max_moves);
+        let host = sortie(&w, &[(90, 10), (270, 10)], &[(10, 0)]);
+        let alone = sortie(&w, &[(90, 5), (0, 2), (180, 2), (270, 5)], &[(7, 1)]);
+        (w, vec![host, alone])
+    }
+
+    #[test]
+    fn a_lone_sensor_is_read_by_a_detour_from_a_flight_passing_near() {
+        let (w, mut sorties) = day(150);
+        let mut stats = FleetStats::default();
+        splice_singles(&w, &Costs::new(&w), &mut sorties, &mut stats);
+        assert_eq!(sorties.len(), 1, "the lone sortie is gone");
+        let f = &sorties[0].flight;
+        // Two moves out and two back beat the 14 moves flown alone.
+        assert_eq!(f.moves().len(), 24);
+        assert!(f.was_read(0) && f.was_read(1) && f.returned());
+        assert_eq!(stats.singles_spliced, 1);
+        assert!(sorties[0].estimate.is_some());
+    }
+
+    #[test]
+    fn no_splice_overruns_the_move_limit_or_saves_nothing() {
+        // The host may grow by 3 moves: a detour there and back takes 4.
+        let (w, mut sorties) = day(23);
+        let before: Vec<usize> = sorties.iter().map(|s| s.flight.moves().len()).collect();
+        let mut stats = FleetStats::default();
+        splice_singles(&w, &Costs::new(&w), &mut sorties, &mut stats);
+        let after: Vec<usize> = sorties.iter().map(|s| s.flight.moves().len()).collect();
+        assert_eq!((after, stats.singles_spliced), (before, 0));
+        // A detour of 4 would not beat a lone sortie of 4 moves.
+        let (w, sorties) = day(150);
+        assert_eq!(spliced(&w, &sorties[0].flight, 1, 3), None);
+        assert_eq!(spliced(&w, &sorties[0].flight, 1, 4).map(|f| f.moves().len()), Some(24));
+    }
+
+    #[test]
+    fn a_move_already_in_range_reads_the_sensor_for_no_move() {
+        // Sensor 1 is 0.0001 east of the host's fourth position.
+        let w = world(&[(0.005, 0.008), (0.0051, 0.0062)], 150);
+        let host = sortie(&w, &[(90, 10), (270, 10)], &[(10, 0)]);
+        let alone = sortie(&w, &[(90, 4), (270, 4)], &[(4, 1)]);
+        let mut sorties = vec![host, alone];
+        splice_singles(&w, &Costs::new(&w), &mut sorties, &mut FleetStats::default());
+        assert_eq!(sorties.len(), 1);
+        let f = &sorties[0].flight;
+        assert_eq!(f.moves().len(), 20);
+        assert_eq!(f.moves()[3].read, Some(1));
+    }
+}
