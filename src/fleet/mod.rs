@@ -26,11 +26,11 @@
 //! 5. a sensor that was in no route, or that no route could keep, gets a
 //!    sortie of its own with the full single-flight planner (its fallback
 //!    finds ways the estimates miss) or is reported unreachable; then the
-//!    sensor of every single-sensor sortie is offered to the sorties
-//!    nearest to it, and one takes it where one flight of both is no
-//!    longer than the two apart (flights judge, not estimates); a sensor
-//!    still alone then is read by a detour from another sortie's flight
-//!    where that saves moves (`splice`);
+//!    sensor of every single-sensor sortie is read by a detour from
+//!    another sortie's flight where that saves moves (`splice`), and the
+//!    rest are offered to the sorties nearest to them: one takes it where
+//!    one flight of both is no longer than the two apart (flights judge,
+//!    not estimates);
 //! 6. `bound`: a proven lower bound on the total.
 //!
 //! Every sortie is rebuilt step by step in the full world with
@@ -156,8 +156,8 @@ pub struct FleetStats {
     pub pairs_measured: usize,
     /// Single-sensor sorties whose sensor another sortie took on.
     pub singles_absorbed: usize,
-    /// Single-sensor sorties left after that whose sensor another
-    /// sortie's flight reads by a detour (`splice`).
+    /// Single-sensor sorties whose sensor another sortie's flight reads
+    /// by a detour instead (`splice`, before any is offered).
     pub singles_spliced: usize,
     /// Sensors no depot reaches by the estimates, left out of the routes
     /// and flown alone (before any is absorbed).
@@ -724,8 +724,8 @@ pub fn plan_fleet_with(
             )),
         }
     }
-    absorb_singles(world, &costs, &mut sorties, &full_only, &fly, &mut stats, progress)?;
     splice::splice_singles(world, &costs, &mut sorties, &mut stats);
+    absorb_singles(world, &costs, &mut sorties, &full_only, &fly, &mut stats, progress)?;
     stats.flying_seconds = t.elapsed().as_secs_f64();
     unreachable.sort_by_key(|u| u.0);
     // Number sorties by depot, then by their first read.

@@ -1,12 +1,15 @@
-//! Splicing a lone sensor into another sortie's flight. A sensor still on a
-//! sortie of its own at the end (no route kept it, and no other sortie took
-//! it when flown again with it, or it was not offered because only the
-//! breadth-first fallback reached it: a notch behind a gap the estimates
-//! refuse) is read by a detour from a position another sortie already
-//! flies through: out by the shortest way the breadth-first search finds,
-//! back by the same moves reversed, and on with the rest of that flight
-//! unchanged. A sortie whose flight already ends a move within read range
-//! of it, reading nothing there, reads it there for no move at all.
+//! Splicing a lone sensor into another sortie's flight. A sensor on a
+//! sortie of its own once every route is flown (no route kept it: its
+//! flight got stuck before it, or no depot reaches it by the estimates) is
+//! read by a detour from a position another sortie already flies through:
+//! out by the shortest way the breadth-first search finds, back by the
+//! same moves reversed, and on with the rest of that flight unchanged. A
+//! sortie whose flight already ends a move within read range of it,
+//! reading nothing there, reads it there for no move at all. This runs
+//! before the offers of `absorb_singles`, which fly a host's whole route
+//! again: a breadth-first search per host is far cheaper than a flight,
+//! and it also reaches sensors in notches that only the breadth-first
+//! fallback reaches, which are never offered.
 //!
 //! Taken only where it saves moves and the host stays within the limit;
 //! the host's flight is rebuilt move by move in the full world, so a splice
