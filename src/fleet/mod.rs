@@ -23,9 +23,11 @@
 //!    of its own, and every
 //!    route's cap is recalibrated from its flight; this repeats until all
 //!    fit;
-//! 5. a sensor that was in no route, or that no route could keep, gets a
-//!    sortie of its own with the full single-flight planner (its fallback
-//!    finds ways the estimates miss) or is reported unreachable; then the
+//! 5. a sensor that was in no route, or that no route could keep, is read
+//!    by a detour from a flown sortie where no sortie of its own could be
+//!    as short (`splice`), or gets a sortie of its own with the full
+//!    single-flight planner (its fallback finds ways the estimates miss)
+//!    or is reported unreachable; then the
 //!    sensor of every single-sensor sortie is read by a detour from
 //!    another sortie's flight where that saves moves (`splice`), and the
 //!    rest are offered to the sorties nearest to them: one takes it where
@@ -156,8 +158,10 @@ pub struct FleetStats {
     pub pairs_measured: usize,
     /// Single-sensor sorties whose sensor another sortie took on.
     pub singles_absorbed: usize,
-    /// Single-sensor sorties whose sensor another sortie's flight reads
-    /// by a detour instead (`splice`, before any is offered).
+    /// Sensors another sortie's flight reads by a detour instead of a
+    /// sortie of their own (`splice`: a loner before it is flown alone,
+    /// where no sortie of its own could be as short, or a single-sensor
+    /// sortie before any is offered).
     pub singles_spliced: usize,
     /// Sensors no depot reaches by the estimates, left out of the routes
     /// and flown alone (before any is absorbed).
@@ -702,6 +706,7 @@ pub fn plan_fleet_with(
     loners.extend(dropped);
     loners.sort_unstable();
     loners.dedup();
+    let loners = splice::splice_loners(world, &costs, &mut sorties, &loners, &mut stats);
     let loner_sorties: Vec<(usize, Option<(Sortie, bool)>)> =
         loners.par_iter().map(|&i| (i, fly_alone(world, i, &fly))).collect();
     // Sensors that only the full planner reached, even alone.

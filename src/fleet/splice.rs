@@ -49,27 +49,88 @@ pub(super) fn splice_singles(
         };
         // Adding as many moves as flying it alone takes saves nothing.
         let most = sorties[own].flight.moves().len().saturating_sub(1);
-        let tried: Vec<(usize, Option<Flight>)> = (0..sorties.len())
-            .into_par_iter()
-            .filter(|&k| k != own)
-            .map(|k| (k, spliced(world, &sorties[k].flight, i, most)))
-            .collect();
-        let mut best: Option<(usize, usize, Flight)> = None; // (added, host, flight)
-        for (k, f) in tried {
-            if let Some(f) = f {
-                let added = f.moves().len() - sorties[k].flight.moves().len();
-                if best.as_ref().is_none_or(|b| added < b.0) {
-                    best = Some((added, k, f));
-                }
-            }
-        }
-        if let Some((_, k, f)) = best {
+        if let Some((k, f)) = best_host(world, sorties, Some(own), i, most) {
             sorties[k].estimate = estimate_along(costs, sorties[k].depot, &f);
             sorties[k].flight = f;
             sorties.remove(own);
             stats.singles_spliced += 1;
         }
     }
+}
+
+/// Reads each of `loners` (sensors no route kept, before any is flown
+/// alone) by a detour from one of `sorties` where that takes fewer moves
+/// than any sortie of its own could (`alone_floor`): no flight alone is
+/// needed then, which costs far more than a breadth-first search (and the
+/// full planner's fallback, where the order search fails, more still).
+/// Returns the loners left, in order.
+pub(super) fn splice_loners(
+    world: &World,
+    costs: &Costs,
+    sorties: &mut [Sortie],
+    loners: &[usize],
+    stats: &mut FleetStats,
+) -> Vec<usize> {
+    let mut left = Vec::new();
+    for &i in loners {
+        let most = alone_floor(world, i).saturating_sub(1);
+        match best_host(world, sorties, None, i, most) {
+            Some((k, f)) => {
+                sorties[k].estimate = estimate_along(costs, sorties[k].depot, &f);
+                sorties[k].flight = f;
+                stats.singles_spliced += 1;
+            }
+            None => left.push(i),
+        }
+    }
+    left
+}
+
+/// No sortie reading sensor `i` alone has fewer moves: out to within read
+/// range of it and back to within return range of the nearest depot, at
+/// most a move's length a move, one move each way at least.
+fn alone_floor(world: &World, i: usize) -> usize {
+    let rules = world.rules();
+    let (l, r, back) = (rules.move_length(), rules.read_range(), rules.return_range());
+    let s = world.sensors()[i].position;
+    let moves = |d: f64| ((d / l).floor() as usize).max(1);
+    world
+        .depots()
+        .iter()
+        .map(|d| {
+            let d = d.position.dist(s);
+            moves(d - r) + moves(d - r - back)
+        })
+        .min()
+        .unwrap_or(0)
+}
+
+/// Of `sorties` but `own`, the one whose flight reads sensor `i` by the
+/// detour adding fewest moves, at most `most` (the earlier on a tie), and
+/// its new flight. Every host is tried, in parallel; the choice does not
+/// depend on the number of threads.
+fn best_host(
+    world: &World,
+    sorties: &[Sortie],
+    own: Option<usize>,
+    i: usize,
+    most: usize,
+) -> Option<(usize, Flight)> {
+    let tried: Vec<(usize, Option<Flight>)> = (0..sorties.len())
+        .into_par_iter()
+        .filter(|&k| Some(k) != own)
+        .map(|k| (k, spliced(world, &sorties[k].flight, i, most)))
+        .collect();
+    let mut best: Option<(usize, usize, Flight)> = None; // (added, host, flight)
+    for (k, f) in tried {
+        if let Some(f) = f {
+            let added = f.moves().len() - sorties[k].flight.moves().len();
+            if best.as_ref().is_none_or(|b| added < b.0) {
+                best = Some((added, k, f));
+            }
+        }
+    }
+    best.map(|(_, k, f)| (k, f))
 }
 
 /// Flight `host` with sensor `sensor` read on the way, adding at most
@@ -210,6 +271,25 @@ mod tests {
         let (w, sorties) = day(150);
         assert_eq!(spliced(&w, &sorties[0].flight, 1, 3), None);
         assert_eq!(spliced(&w, &sorties[0].flight, 1, 4).map(|f| f.moves().len()), Some(24));
+    }
+
+    #[test]
+    fn a_loner_is_spliced_before_its_flight_only_where_no_sortie_alone_is_as_short() {
+        // Sensor 1 as above; sensor 2 west of the depot, where the host's
+        // only near position is the depot itself: a detour there is a whole
+        // sortie alone.
+        let w = world(&[(0.005, 0.008), (0.0057, 0.0065), (0.003, 0.005)], 150);
+        // Out 4 and back 3 moves at least, at a move's length a move.
+        assert_eq!(alone_floor(&w, 1), 7);
+        assert_eq!(alone_floor(&w, 2), 11);
+        let mut sorties = vec![sortie(&w, &[(90, 10), (270, 10)], &[(10, 0)])];
+        let mut stats = FleetStats::default();
+        let left = splice_loners(&w, &Costs::new(&w), &mut sorties, &[1, 2], &mut stats);
+        assert_eq!(left, vec![2]);
+        assert_eq!(stats.singles_spliced, 1);
+        let f = &sorties[0].flight;
+        assert!(f.was_read(1) && !f.was_read(2) && f.returned());
+        assert_eq!(f.moves().len(), 24);
     }
 
     #[test]
