@@ -121,6 +121,10 @@ pub struct PlanReport {
     /// Broken rules, in the referee's order (incompleteness included, rule
     /// `incomplete`).
     pub issues: Vec<Issue>,
+    /// Sensors (world indices) `plan.json` lists as unreachable that the
+    /// referee's simple rule does not prove unreachable: each is also an
+    /// `incomplete` issue.
+    pub unproven: Vec<usize>,
     /// `borderline` and `bad-data`.
     pub warnings: Vec<Issue>,
 }
@@ -330,6 +334,7 @@ pub fn check_plan(files: &PlanFiles, world: &World) -> PlanReport {
 
     // Completeness.
     let bound = ReachBound::new(world);
+    let mut unproven = Vec::new();
     for (i, sensor) in world.sensors().iter().enumerate() {
         if visited[i].is_some() {
             continue;
@@ -337,6 +342,7 @@ pub fn check_plan(files: &PlanFiles, world: &World) -> PlanReport {
         let message = if !listed[i] {
             format!("{} is neither read nor listed unreachable", sensor.location)
         } else if !provably_unreachable(&ctx, &bound, sensor) {
+            unproven.push(i);
             format!(
                 "{} is listed unreachable, but it is inside the area, outside every no-fly \
                  zone and within {:.9} of a depot",
@@ -364,6 +370,7 @@ pub fn check_plan(files: &PlanFiles, world: &World) -> PlanReport {
         sensors_read,
         unreachable: listed.iter().filter(|&&l| l).count(),
         issues,
+        unproven,
         warnings,
     };
     // A proven lower bound cannot exceed the moves of a legal, complete plan.

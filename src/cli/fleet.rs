@@ -124,6 +124,13 @@ pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
             sensors[*i].location
         );
     }
+    for &i in &outcome.report.unproven {
+        eprintln!(
+            "aqmaps: warning: sensor {} is not beyond the referee's reach rule (half a sortie \
+             from a depot), so validate_fleet.py will call this plan incomplete",
+            sensors[i].location
+        );
+    }
     let no_reading = outcome.no_reading(&world);
     for &i in &no_reading {
         let s = &sensors[i];
@@ -182,7 +189,7 @@ pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
                 "sensors_moved": st.sensors_moved,
                 "sensors_stuck": st.sensors_stuck,
                 "singles_absorbed": st.singles_absorbed,
-                "singles_spliced": st.singles_spliced,
+                "sensors_spliced": st.sensors_spliced,
                 "unrouted": st.unrouted,
                 "pairs_measured": st.pairs_measured,
                 "single_sensor_sorties": plan.sorties.iter().filter(|s| s.flight.reads() == 1).count(),

@@ -179,6 +179,58 @@ fn evaluate(
     (total, degree, lasts)
 }
 
+/// The fewest whole moves of length `l` that go farther in all than `x`
+/// (none for `x ≤ 0`), less a millionth of a move of slack so that float
+/// rounding never makes it too high.
+fn moves_beyond(x: f64, l: f64) -> usize {
+    if x <= 0.0 {
+        0
+    } else {
+        // `as` takes the floor of a hair below zero to 0.
+        (x / l - 1e-6).floor() as usize + 1
+    }
+}
+
+/// No flight from depot `d` reading sensors at `a` and at `b` (in either
+/// order) and landing again has fewer moves: each leg goes at least the
+/// straight distance less the read ranges at its ends (and the return
+/// range on the way home), in whole moves, one at least before each read.
+/// On a day whose depots stand to one side (random Kotka sensors flown
+/// from three depots in its east), three singles at the edge of reach
+/// were offered to hosts far on the other side: 68 s of flights, none of
+/// which could fit.
+pub(crate) fn pair_floor(world: &World, d: Point, a: Point, b: Point) -> usize {
+    let rules = world.rules();
+    let (l, r, rho) = (rules.move_length(), rules.read_range(), rules.return_range());
+    let way = |x: Point, y: Point| {
+        moves_beyond(d.dist(x) - r, l).max(1)
+            + moves_beyond(x.dist(y) - 2.0 * r, l).max(1)
+            + moves_beyond(y.dist(d) - r - rho, l)
+    };
+    way(a, b).min(way(b, a))
+}
+
+/// No sortie reading a sensor at `p` has fewer moves, from any depot:
+/// moves of length `L` from a depot `D` away end within `n·L` of it, so
+/// reading (strictly within the read range `r`) takes `n > (D − r)/L`
+/// moves, one at least, and landing (strictly within the return range `ρ`)
+/// `m > (D − r − ρ)/L` more (none where that is not positive). Finer than
+/// the referee's reach rule, which allows half a sortie's length each way:
+/// a sensor may need 151 moves and not be beyond it.
+pub(crate) fn sortie_floor(world: &World, p: Point) -> usize {
+    let rules = world.rules();
+    let (l, r, rho) = (rules.move_length(), rules.read_range(), rules.return_range());
+    world
+        .depots()
+        .iter()
+        .map(|d| {
+            let to = d.position.dist(p);
+            moves_beyond(to - r, l).max(1) + moves_beyond(to - r - rho, l)
+        })
+        .min()
+        .unwrap_or(usize::MAX)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -301,5 +353,39 @@ mod tests {
         .unwrap();
         assert!(plan.unreachable.is_empty());
         assert!(plan.lower_bound.unwrap() <= plan.total_moves());
+        // Every sortie is at least the floor of each of its reads and of
+        // each pair of them.
+        let pos = |i: usize| w.sensors()[i].position;
+        for s in &plan.sorties {
+            let d = w.depots()[s.depot].position;
+            let n = s.flight.moves().len();
+            let reads: Vec<usize> = s.flight.moves().iter().filter_map(|m| m.read).collect();
+            for &a in &reads {
+                assert!(sortie_floor(&w, pos(a)) <= n);
+                for &b in &reads {
+                    assert!(pair_floor(&w, d, pos(a), pos(b)) <= n, "{a} {b}: {n} moves");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_move_floors_count_whole_moves_out_and_back() {
+        let w = world(&[(0.0248, 0.002)], &[(0.002, 0.002)]);
+        let d = w.depots()[0].position;
+        // 0.0228 away: (0.0228 - 0.0002) / 0.0003 = 75.3, so 76 moves out,
+        // and (0.0228 - 0.0005) / 0.0003 = 74.3, so 75 back: one too many.
+        let far = Point::new(0.0248, 0.002);
+        assert_eq!(sortie_floor(&w, far), 151);
+        // With a sensor at the depot read on the way out or home: one more
+        // move out, or 75 across and none home.
+        assert_eq!((pair_floor(&w, d, d, far), pair_floor(&w, d, far, d)), (151, 151));
+        // A sensor at the depot still takes a move. Two sensors 0.003 to
+        // each side of it: 0.0028 out, 0.0056 across and 0.0025 back, so
+        // 10 + 19 + 9 moves, in either order.
+        assert_eq!(sortie_floor(&w, d), 1);
+        let w = world(&[(0.013, 0.01), (0.007, 0.01)], &[(0.01, 0.01)]);
+        let (d, a, b) = (Point::new(0.01, 0.01), w.sensors()[0].position, w.sensors()[1].position);
+        assert_eq!((pair_floor(&w, d, a, b), pair_floor(&w, d, b, a)), (38, 38));
     }
 }

@@ -27,12 +27,12 @@
 //!    by a detour from a flown sortie where no sortie of its own could be
 //!    as short (`splice`), or gets a sortie of its own with the full
 //!    single-flight planner (its fallback finds ways the estimates miss)
-//!    or is reported unreachable; then the
-//!    sensor of every single-sensor sortie is read by a detour from
-//!    another sortie's flight where that saves moves (`splice`), and the
-//!    rest are offered to the sorties nearest to them: one takes it where
-//!    one flight of both is no longer than the two apart (flights judge,
-//!    not estimates);
+//!    or is reported unreachable; then a sortie of a few reads (a single
+//!    sensor's above all) whose sensors detours from other sortie's
+//!    flights all read in fewer moves is dissolved into them (`splice`),
+//!    and the sensor of every single-sensor sortie left is offered to the
+//!    sorties nearest to it: one takes it where one flight of both is no
+//!    longer than the two apart (flights judge, not estimates);
 //! 6. `bound`: a proven lower bound on the total.
 //!
 //! Every sortie is rebuilt step by step in the full world with
@@ -158,11 +158,12 @@ pub struct FleetStats {
     pub pairs_measured: usize,
     /// Single-sensor sorties whose sensor another sortie took on.
     pub singles_absorbed: usize,
-    /// Sensors another sortie's flight reads by a detour instead of a
-    /// sortie of their own (`splice`: a loner before it is flown alone,
-    /// where no sortie of its own could be as short, or a single-sensor
-    /// sortie before any is offered).
-    pub singles_spliced: usize,
+    /// Sensors another sortie's flight reads by a detour instead of the
+    /// sortie they had or would have had (`splice`: a loner before it is
+    /// flown alone, where no sortie of its own could be as short, or the
+    /// sensors of a sortie of a few reads, a single-sensor one above all,
+    /// before any single is offered).
+    pub sensors_spliced: usize,
     /// Sensors no depot reaches by the estimates, left out of the routes
     /// and flown alone (before any is absorbed).
     pub unrouted: usize,
@@ -255,7 +256,15 @@ fn hopeless(world: &World, i: usize) -> Option<String> {
     }) {
         return Some(format!("it is deep inside the no-fly zone {}", zones[k].name));
     }
-    beyond_reach(world, p)
+    beyond_reach(world, p).or_else(|| {
+        let (need, limit) = (bound::sortie_floor(world, p), world.rules().max_moves());
+        (need > limit).then(|| {
+            format!(
+                "a sortie from the nearest depot needs at least {need} moves to read it and \
+                 land again, more than the limit of {limit}"
+            )
+        })
+    })
 }
 
 /// The box a route's flight is planned in: the route's sensors and depot
@@ -729,7 +738,7 @@ pub fn plan_fleet_with(
             )),
         }
     }
-    splice::splice_singles(world, &costs, &mut sorties, &mut stats);
+    splice::dissolve_small(world, &costs, &mut sorties, &mut stats);
     absorb_singles(world, &costs, &mut sorties, &full_only, &fly, &mut stats, progress)?;
     stats.flying_seconds = t.elapsed().as_secs_f64();
     unreachable.sort_by_key(|u| u.0);
@@ -800,6 +809,14 @@ fn absorb_singles(
             .iter()
             .enumerate()
             .filter(|&(k, s)| k != own && s.flight.moves().len() < limit)
+            // No flight from the host's depot reads both the single and
+            // one of the host's sensors within the limit: no use flying.
+            .filter(|&(_, s)| {
+                let d = world.depots()[s.depot].position;
+                reads(s)
+                    .into_iter()
+                    .all(|j| bound::pair_floor(world, d, p, world.sensors()[j].position) <= limit)
+            })
             .map(|(k, s)| {
                 let near = reads(s)
                     .into_iter()

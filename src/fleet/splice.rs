@@ -1,15 +1,20 @@
-//! Splicing a lone sensor into another sortie's flight. A sensor on a
-//! sortie of its own once every route is flown (no route kept it: its
-//! flight got stuck before it, or no depot reaches it by the estimates) is
-//! read by a detour from a position another sortie already flies through:
-//! out by the shortest way the breadth-first search finds, back by the
-//! same moves reversed, and on with the rest of that flight unchanged. A
-//! sortie whose flight already ends a move within read range of it,
-//! reading nothing there, reads it there for no move at all. This runs
-//! before the offers of `absorb_singles`, which fly a host's whole route
-//! again: a breadth-first search per host is far cheaper than a flight,
-//! and it also reaches sensors in notches that only the breadth-first
-//! fallback reaches, which are never offered.
+//! Splicing sensors into other sorties' flights. A sensor is read by a
+//! detour from a position another sortie already flies through: out by
+//! the shortest way the breadth-first search finds, back by the same
+//! moves reversed, and on with the rest of that flight unchanged; or, where
+//! a move of that flight already ends within read range and reads nothing,
+//! there, for no move at all. Used twice:
+//! - `splice_loners`: a sensor no route kept (its flight got stuck before
+//!   it, or no depot reaches it by the estimates), before it is flown
+//!   alone, where the detour adds fewer moves than any sortie of its own
+//!   could take;
+//! - `dissolve_small`: once every sortie is flown, a sortie of a few reads
+//!   (a single sensor's above all) whose sensors all go to detours adding
+//!   fewer moves in all than it flies. This runs before the offers of
+//!   `absorb_singles`, which fly a host's whole route again: a
+//!   breadth-first search per host is far cheaper than a flight, and it
+//!   also reaches sensors in notches that only the breadth-first fallback
+//!   reaches, which are never offered.
 //!
 //! Taken only where it saves moves and the host stays within the limit;
 //! the host's flight is rebuilt move by move in the full world, so a splice
@@ -18,6 +23,7 @@
 
 use rayon::prelude::*;
 
+use super::bound::sortie_floor;
 use super::costs::Costs;
 use super::{estimate_along, FleetStats, Sortie};
 use crate::flight::{Flight, FlightBuilder};
@@ -25,42 +31,64 @@ use crate::geometry::Heading;
 use crate::plan::fallback;
 use crate::world::World;
 
-/// Reads the sensor of every single-sensor sortie in another sortie's
-/// flight where that saves moves, the one that adds fewest (the earlier
-/// sortie on a tie). Singles are taken in sensor order, so a host's new
-/// flight is the one the next single is spliced into. Deterministic:
-/// every host is tried, whatever the number of threads.
-pub(super) fn splice_singles(
+/// Sorties of at most this many reads are tried for dissolving: every
+/// sensor of theirs spliced into other sorties' flights. Longer ones
+/// cannot give up their moves to detours there and back.
+const DISSOLVE_READS: usize = 6;
+
+/// Dissolves every sortie of at most [`DISSOLVE_READS`] reads whose
+/// sensors other sorties' flights can all read by detours adding fewer
+/// moves in all than it flies: each sensor, in its read order, goes to the
+/// host whose detour adds fewest (the earlier sortie on a tie). Sorties
+/// are taken by their number of reads, then their first read sensor, so a
+/// host's new flight is the one the next sensor is spliced into.
+/// Deterministic: every host is tried, whatever the number of threads.
+pub(super) fn dissolve_small(
     world: &World,
     costs: &Costs,
     sorties: &mut Vec<Sortie>,
     stats: &mut FleetStats,
 ) {
-    let mut singles: Vec<usize> = sorties
+    let reads =
+        |s: &Sortie| -> Vec<usize> { s.flight.moves().iter().filter_map(|m| m.read).collect() };
+    let mut small: Vec<(usize, usize)> = sorties
         .iter()
-        .filter(|s| s.flight.reads() == 1)
-        .filter_map(|s| s.flight.moves().iter().find_map(|m| m.read))
+        .map(reads)
+        .filter(|r| !r.is_empty() && r.len() <= DISSOLVE_READS)
+        .map(|r| (r.len(), *r.iter().min().expect("not empty")))
         .collect();
-    singles.sort_unstable();
-    for i in singles {
-        let Some(own) = sorties.iter().position(|s| s.flight.reads() == 1 && s.flight.was_read(i))
+    small.sort_unstable();
+    for (n, first) in small {
+        // Still flying as it was (an earlier one may have been spliced in).
+        let Some(own) =
+            sorties.iter().position(|s| s.flight.reads() == n && s.flight.was_read(first))
         else {
             continue;
         };
-        // Adding as many moves as flying it alone takes saves nothing.
-        let most = sorties[own].flight.moves().len().saturating_sub(1);
-        if let Some((k, f)) = best_host(world, sorties, Some(own), i, most) {
-            sorties[k].estimate = estimate_along(costs, sorties[k].depot, &f);
-            sorties[k].flight = f;
-            sorties.remove(own);
-            stats.singles_spliced += 1;
+        // Adding as many moves as the sortie flies saves nothing.
+        let mut most = sorties[own].flight.moves().len().saturating_sub(1);
+        let mut trial: Vec<Sortie> = sorties.clone();
+        let mut all = true;
+        for i in reads(&sorties[own]) {
+            let Some((k, f)) = best_host(world, &trial, Some(own), i, most) else {
+                all = false;
+                break;
+            };
+            most -= f.moves().len() - trial[k].flight.moves().len();
+            trial[k].estimate = estimate_along(costs, trial[k].depot, &f);
+            trial[k].flight = f;
+        }
+        if all {
+            trial.remove(own);
+            *sorties = trial;
+            stats.sensors_spliced += n;
         }
     }
 }
 
 /// Reads each of `loners` (sensors no route kept, before any is flown
 /// alone) by a detour from one of `sorties` where that takes fewer moves
-/// than any sortie of its own could (`alone_floor`): no flight alone is
+/// than any sortie of its own could (`sortie_floor`): no flight alone is
 /// needed then, which costs far more than a breadth-first search (and the
 /// full planner's fallback, where the order search fails, more still).
 /// Returns the loners left, in order.
@@ -73,36 +101,17 @@ pub(super) fn splice_loners(
 ) -> Vec<usize> {
     let mut left = Vec::new();
     for &i in loners {
-        let most = alone_floor(world, i).saturating_sub(1);
+        let most = sortie_floor(world, world.sensors()[i].position).saturating_sub(1);
         match best_host(world, sorties, None, i, most) {
             Some((k, f)) => {
                 sorties[k].estimate = estimate_along(costs, sorties[k].depot, &f);
                 sorties[k].flight = f;
-                stats.singles_spliced += 1;
+                stats.sensors_spliced += 1;
             }
             None => left.push(i),
         }
     }
     left
-}
-
-/// No sortie reading sensor `i` alone has fewer moves: out to within read
-/// range of it and back to within return range of the nearest depot, at
-/// most a move's length a move, one move each way at least.
-fn alone_floor(world: &World, i: usize) -> usize {
-    let rules = world.rules();
-    let (l, r, back) = (rules.move_length(), rules.read_range(), rules.return_range());
-    let s = world.sensors()[i].position;
-    let moves = |d: f64| ((d / l).floor() as usize).max(1);
-    world
-        .depots()
-        .iter()
-        .map(|d| {
-            let d = d.position.dist(s);
-            moves(d - r) + moves(d - r - back)
-        })
-        .min()
-        .unwrap_or(0)
 }
 
 /// Of `sorties` but `own`, the one whose flight reads sensor `i` by the
@@ -248,14 +257,47 @@ mod tests {
     fn a_lone_sensor_is_read_by_a_detour_from_a_flight_passing_near() {
         let (w, mut sorties) = day(150);
         let mut stats = FleetStats::default();
-        splice_singles(&w, &Costs::new(&w), &mut sorties, &mut stats);
+        dissolve_small(&w, &Costs::new(&w), &mut sorties, &mut stats);
         assert_eq!(sorties.len(), 1, "the lone sortie is gone");
         let f = &sorties[0].flight;
         // Two moves out and two back beat the 14 moves flown alone.
         assert_eq!(f.moves().len(), 24);
         assert!(f.was_read(0) && f.was_read(1) && f.returned());
-        assert_eq!(stats.singles_spliced, 1);
+        assert_eq!(stats.sensors_spliced, 1);
         assert!(sorties[0].estimate.is_some());
+    }
+
+    /// A host like `day`'s reading sensors 3 and 2 on its way north, and a
+    /// sortie of 22 moves reading sensor 0 (two moves east of the host's
+    /// fifth position) and sensor 1 (two moves west of its seventh). The
+    /// small sortie comes first: both read two, and its first sensor is 0.
+    fn two_reads(max_moves: usize) -> (World, Vec<Sortie>) {
+        let w = world(
+            &[(0.0057, 0.0065), (0.0043, 0.0071), (0.005, 0.008), (0.005, 0.0074)],
+            max_moves,
+        );
+        let host = sortie(&w, &[(90, 10), (270, 10)], &[(8, 3), (10, 2)]);
+        let legs = [(90, 5), (0, 2), (180, 2), (90, 2), (180, 2), (0, 2), (270, 7)];
+        let small = sortie(&w, &legs, &[(7, 0), (13, 1)]);
+        (w, vec![host, small])
+    }
+
+    #[test]
+    fn a_small_sortie_is_dissolved_into_detours_only_if_all_its_sensors_go() {
+        let (w, mut sorties) = two_reads(150);
+        let mut stats = FleetStats::default();
+        dissolve_small(&w, &Costs::new(&w), &mut sorties, &mut stats);
+        assert_eq!(sorties.len(), 1);
+        let f = &sorties[0].flight;
+        assert!((0..4).all(|i| f.was_read(i)) && f.returned());
+        // Two detours of two moves there and two back.
+        assert_eq!((f.moves().len(), stats.sensors_spliced), (28, 2));
+        // Room for the first detour only: nothing moves.
+        let (w, mut sorties) = two_reads(25);
+        let mut stats = FleetStats::default();
+        dissolve_small(&w, &Costs::new(&w), &mut sorties, &mut stats);
+        let moves: Vec<usize> = sorties.iter().map(|s| s.flight.moves().len()).collect();
+        assert_eq!((moves, stats.sensors_spliced), (vec![20, 22], 0));
     }
 
     #[test]
@@ -264,9 +306,9 @@ mod tests {
         let (w, mut sorties) = day(23);
         let before: Vec<usize> = sorties.iter().map(|s| s.flight.moves().len()).collect();
         let mut stats = FleetStats::default();
-        splice_singles(&w, &Costs::new(&w), &mut sorties, &mut stats);
+        dissolve_small(&w, &Costs::new(&w), &mut sorties, &mut stats);
         let after: Vec<usize> = sorties.iter().map(|s| s.flight.moves().len()).collect();
-        assert_eq!((after, stats.singles_spliced), (before, 0));
+        assert_eq!((after, stats.sensors_spliced), (before, 0));
         // A detour of 4 would not beat a lone sortie of 4 moves.
         let (w, sorties) = day(150);
         assert_eq!(spliced(&w, &sorties[0].flight, 1, 3), None);
@@ -279,14 +321,14 @@ mod tests {
         // only near position is the depot itself: a detour there is a whole
         // sortie alone.
         let w = world(&[(0.005, 0.008), (0.0057, 0.0065), (0.003, 0.005)], 150);
-        // Out 4 and back 3 moves at least, at a move's length a move.
-        assert_eq!(alone_floor(&w, 1), 7);
-        assert_eq!(alone_floor(&w, 2), 11);
+        // Out 5 and back 4 moves at least to sensor 1, 6 and 5 to sensor 2.
+        let floor = |i: usize| sortie_floor(&w, w.sensors()[i].position);
+        assert_eq!((floor(1), floor(2)), (9, 11));
         let mut sorties = vec![sortie(&w, &[(90, 10), (270, 10)], &[(10, 0)])];
         let mut stats = FleetStats::default();
         let left = splice_loners(&w, &Costs::new(&w), &mut sorties, &[1, 2], &mut stats);
         assert_eq!(left, vec![2]);
-        assert_eq!(stats.singles_spliced, 1);
+        assert_eq!(stats.sensors_spliced, 1);
         let f = &sorties[0].flight;
         assert!(f.was_read(1) && !f.was_read(2) && f.returned());
         assert_eq!(f.moves().len(), 24);
@@ -299,7 +341,7 @@ mod tests {
         let host = sortie(&w, &[(90, 10), (270, 10)], &[(10, 0)]);
         let alone = sortie(&w, &[(90, 4), (270, 4)], &[(4, 1)]);
         let mut sorties = vec![host, alone];
-        splice_singles(&w, &Costs::new(&w), &mut sorties, &mut FleetStats::default());
+        dissolve_small(&w, &Costs::new(&w), &mut sorties, &mut FleetStats::default());
         assert_eq!(sorties.len(), 1);
         let f = &sorties[0].flight;
         assert_eq!(f.moves().len(), 20);

@@ -149,7 +149,13 @@ pub fn run_with(
     if let Some(first) = report.issues.iter().find(|i| i.rule != "incomplete") {
         return Err(Error::IllegalFlight(first.to_string()));
     }
-    if let Some(first) = report.issues.first() {
+    // Incomplete only by sensors the planner left out with its own reason
+    // (a sortie would need more moves than the limit, say) that the
+    // referee's simple rule does not prove: written, with a warning
+    // (`report.unproven`). A sensor neither read nor listed is a bug.
+    let incomplete = report.issues.iter().filter(|i| i.rule == "incomplete").count();
+    if incomplete > report.unproven.len() {
+        let first = report.issues.first().expect("an incomplete issue");
         return Err(Error::IllegalFlight(format!("the plan is not complete: {first}")));
     }
     let check_seconds = t.elapsed().as_secs_f64();

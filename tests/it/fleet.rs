@@ -332,6 +332,55 @@ fn the_example_city_and_a_generated_thousand_are_legal_and_complete() {
     assert_good_plan(&world, &path, &out);
 }
 
+/// A sensor 76 moves out to read range and 75 back from the only depot
+/// (151 in all) is within the referee's reach rule (half a sortie, 75.5
+/// moves, plus the read range): no plan reads it, and none is complete by
+/// the referee. The rest of the day is planned and written all the same,
+/// the sensor listed unreachable with the move count, a warning says the
+/// referee will call the plan incomplete, and the exit code is 4 (a
+/// sensor left out); before, the final check refused the whole day as an
+/// internal error and nothing was written.
+#[test]
+fn a_sensor_one_move_out_of_reach_gives_a_written_partial_plan() {
+    use aqmaps::geometry::{Area, Point, Rect};
+    use aqmaps::world::{Depot, Reading, Rules, Sensor, WorldParts};
+    let sensor = |location: &str, x: f64, y: f64| Sensor {
+        location: location.into(),
+        position: Point::new(x, y),
+        battery: 50.0,
+        reading: Reading::Value(30.0),
+    };
+    let world = World::build(WorldParts {
+        // 0.0228 from the depot: (0.0228 - 0.0002) / 0.0003 = 75.3 moves out
+        // and (0.0228 - 0.0005) / 0.0003 = 74.3 back, so 76 + 75.
+        sensors: vec![sensor("near.by.one", 0.003, 0.002), sensor("one.move.short", 0.0248, 0.002)],
+        zones: vec![],
+        area: Area::rect(Rect { min_x: 0.0, min_y: 0.0, max_x: 0.03, max_y: 0.004 }),
+        rules: Rules::campus(),
+        depots: vec![Depot { name: "base".into(), position: Point::new(0.002, 0.002) }],
+        name: None,
+        date: None,
+    })
+    .unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let path = world_file(tmp.path(), "far.geojson", &world);
+    let out = tmp.path().join("plan");
+    let (code, err) = fleet(&path, &out, &[]);
+    assert_eq!(code, 4, "{err}");
+    assert!(err.contains("needs at least 151 moves"), "{err}");
+    assert!(err.contains("validate_fleet.py will call this plan incomplete"), "{err}");
+    let plan: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["unreachable"], serde_json::json!(["one.move.short"]));
+    assert_eq!(plan["sensors_read"].as_u64(), Some(1));
+    let r = ours(&world, &out);
+    assert!(r.legal() && !r.complete());
+    assert_eq!(r.unproven, vec![1]);
+    if let Some((legal, complete, _)) = referee(&path, &out) {
+        assert!(legal && !complete, "the referee agrees: legal, and incomplete");
+    }
+}
+
 fn cases() -> u32 {
     std::env::var("AQMAPS_PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(12)
 }
