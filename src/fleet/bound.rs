@@ -43,6 +43,12 @@
 //!
 //! Float rounding: each quotient is rounded down a hair before its ceiling
 //! (as in `plan::bound`), so rounding can only lower the bound.
+//!
+//! The same straight-leg argument, in whole moves per leg, gives the floors
+//! of one sortie: `sortie_floor` for one sensor (a sensor over the limit is
+//! not tried; `splice` takes a loner's detour only below it) and
+//! `pair_floor` for two from a given depot (a single is not offered to a
+//! host with which it cannot fit).
 
 use super::costs::Costs;
 use crate::geometry::Point;

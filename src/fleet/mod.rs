@@ -28,8 +28,8 @@
 //!    as short (`splice`), or gets a sortie of its own with the full
 //!    single-flight planner (its fallback finds ways the estimates miss)
 //!    or is reported unreachable; then a sortie of a few reads (a single
-//!    sensor's above all) whose sensors detours from other sortie's
-//!    flights all read in fewer moves is dissolved into them (`splice`),
+//!    sensor's above all) is dissolved where detours from other sorties'
+//!    flights read all its sensors in fewer moves (`splice`),
 //!    and the sensor of every single-sensor sortie left is offered to the
 //!    sorties nearest to it: one takes it where one flight of both is no
 //!    longer than the two apart (flights judge, not estimates);
