@@ -4,9 +4,12 @@
 //!
 //! [`reachable`] finds which sensors can be read at all from the start;
 //! [`greedy`] flies to the nearest unread sensor (fewest moves, by BFS),
-//! over and over, and then home, keeping enough moves in hand to return.
+//! over and over, and then home, keeping enough moves in hand to return;
+//! [`detour`] finds the shortest way from any of a flight's positions to a
+//! sensor's read range (the fleet splices it in there and back).
 //! Positions are merged per small cell, so the search is bounded by the
-//! area's size, not by the number of paths. Merging can miss a read
+//! area's size, not by the number of paths, and a position too far from
+//! every target to reach one in the moves left is dropped. Merging can miss a read
 //! position in a sliver narrower than a cell (a sensor just outside the
 //! area, or hugging a wall) or a narrow corridor, so a goal the merged
 //! search does not find is tried with exact short tails of moves from the
