@@ -43,6 +43,7 @@ pub mod corners;
 pub mod costs;
 pub mod grid;
 pub mod routes;
+mod sortie;
 mod splice;
 
 use std::time::Instant;
@@ -56,6 +57,8 @@ use crate::plan::{self, Effort, PlanConfig};
 use crate::world::World;
 use costs::Costs;
 use routes::{Route, Solver};
+use sortie::estimate_along;
+pub use sortie::{FleetStats, Sortie};
 
 /// Fleet planner settings.
 #[derive(Clone, Copy, Debug)]
@@ -112,61 +115,6 @@ impl Knobs {
             },
         }
     }
-}
-
-/// One sortie: a depot and a legal flight from it (sensor indices are the
-/// world's).
-#[derive(Clone, Debug)]
-pub struct Sortie {
-    /// Index of the depot in the world.
-    pub depot: usize,
-    /// The flight, legal in the world by construction.
-    pub flight: Flight,
-    /// What the router estimated this sortie's sensors would take, in
-    /// moves (its cost model, `costs`), against which the flight's moves
-    /// tell how good the estimates were; `None` when no depot reaches the
-    /// sensor by the estimates.
-    pub estimate: Option<f64>,
-    /// Flown alone, with the full single-flight planner, because no route
-    /// kept its sensor (or no depot reaches it by the estimates).
-    pub alone: bool,
-}
-
-/// Figures about how a plan was made, for reports and benchmarks.
-#[derive(Clone, Debug, Default)]
-pub struct FleetStats {
-    /// Seconds measuring costs.
-    pub costs_seconds: f64,
-    /// Seconds assigning sensors to routes.
-    pub routing_seconds: f64,
-    /// Seconds flying sorties (all rounds).
-    pub flying_seconds: f64,
-    /// Seconds proving the lower bound.
-    pub bound_seconds: f64,
-    /// The routes' estimated total after routing (estimated moves).
-    pub estimated_total: f64,
-    /// Sortie flights planned in all (repairs included).
-    pub flights_planned: usize,
-    /// Flown-then-repaired rounds.
-    pub repair_rounds: usize,
-    /// Sensors moved out of a route that did not fit.
-    pub sensors_moved: usize,
-    /// Sensors taken out of a route whose flight got stuck before them
-    /// (they get a sortie of their own, then are offered to others).
-    pub sensors_stuck: usize,
-    /// Pairs whose distance was measured.
-    pub pairs_measured: usize,
-    /// Single-sensor sorties whose sensor another sortie took on.
-    pub singles_absorbed: usize,
-    /// Sensors another sortie's flight reads by a detour instead of the
-    /// sortie they had or would have had (`splice`: a loner before it is
-    /// flown alone, where no sortie of its own could be as short, or the
-    /// sensors of a sortie of a few reads, a single-sensor one above all,
-    /// before any single is offered).
-    pub sensors_spliced: usize,
-    /// Sensors no depot reaches by the estimates, left out of the routes
-    /// and flown alone (before any is absorbed).
-    pub unrouted: usize,
 }
 
 /// A planned day.
@@ -866,16 +814,6 @@ fn absorb_singles(
         }
     }
     Ok(())
-}
-
-/// The cost model's moves for flight `f` from depot `d` in the order it
-/// reads; `None` where the model has no way for one of its legs.
-fn estimate_along(costs: &Costs, d: usize, f: &Flight) -> Option<f64> {
-    let order: Vec<usize> = f.moves().iter().filter_map(|m| m.read).collect();
-    let (first, last) = (*order.first()?, *order.last()?);
-    let legs: f64 = order.windows(2).map(|w| costs.leg(w[0], w[1])).sum();
-    let total = costs.out(d, first) + legs + costs.ret(last, d);
-    total.is_finite().then_some(total)
 }
 
 /// A sortie for sensor `i` alone, from the nearest depots (up to three),

@@ -25,7 +25,7 @@ use rayon::prelude::*;
 
 use super::bound::sortie_floor;
 use super::costs::Costs;
-use super::{estimate_along, FleetStats, Sortie};
+use super::sortie::{estimate_along, FleetStats, Sortie};
 use crate::flight::{Flight, FlightBuilder};
 use crate::geometry::Heading;
 use crate::plan::fallback;
