@@ -60,6 +60,11 @@ impl Flight {
         self.read.get(i).copied().unwrap_or(false)
     }
 
+    /// The sensors read, in the order they were read.
+    pub fn read_order(&self) -> Vec<usize> {
+        self.moves.iter().filter_map(|m| m.read).collect()
+    }
+
     /// How many sensors were read.
     pub fn reads(&self) -> usize {
         self.read.iter().filter(|&&r| r).count()

@@ -365,7 +365,7 @@ mod tests {
         for s in &plan.sorties {
             let d = w.depots()[s.depot].position;
             let n = s.flight.moves().len();
-            let reads: Vec<usize> = s.flight.moves().iter().filter_map(|m| m.read).collect();
+            let reads = s.flight.read_order();
             for &a in &reads {
                 assert!(sortie_floor(&w, pos(a)) <= n);
                 for &b in &reads {

@@ -736,8 +736,7 @@ fn absorb_singles(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(), FleetError> {
     let limit = world.rules().max_moves();
-    let reads =
-        |s: &Sortie| -> Vec<usize> { s.flight.moves().iter().filter_map(|m| m.read).collect() };
+    let reads = |s: &Sortie| s.flight.read_order();
     let mut singles: Vec<usize> = sorties
         .iter()
         .filter(|s| s.flight.reads() == 1)

@@ -65,7 +65,7 @@ pub struct FleetStats {
 /// The cost model's moves for flight `f` from depot `d` in the order it
 /// reads; `None` where the model has no way for one of its legs.
 pub(super) fn estimate_along(costs: &Costs, d: usize, f: &Flight) -> Option<f64> {
-    let order: Vec<usize> = f.moves().iter().filter_map(|m| m.read).collect();
+    let order = f.read_order();
     let (first, last) = (*order.first()?, *order.last()?);
     let legs: f64 = order.windows(2).map(|w| costs.leg(w[0], w[1])).sum();
     let total = costs.out(d, first) + legs + costs.ret(last, d);

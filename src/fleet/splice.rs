@@ -49,11 +49,9 @@ pub(super) fn dissolve_small(
     sorties: &mut Vec<Sortie>,
     stats: &mut FleetStats,
 ) {
-    let reads =
-        |s: &Sortie| -> Vec<usize> { s.flight.moves().iter().filter_map(|m| m.read).collect() };
     let mut small: Vec<(usize, usize)> = sorties
         .iter()
-        .map(reads)
+        .map(|s| s.flight.read_order())
         .filter(|r| !r.is_empty() && r.len() <= DISSOLVE_READS)
         .map(|r| (r.len(), *r.iter().min().expect("not empty")))
         .collect();
@@ -69,7 +67,7 @@ pub(super) fn dissolve_small(
         let mut most = sorties[own].flight.moves().len().saturating_sub(1);
         let mut trial: Vec<Sortie> = sorties.clone();
         let mut all = true;
-        for i in reads(&sorties[own]) {
+        for i in sorties[own].flight.read_order() {
             let Some((k, f)) = best_host(world, &trial, Some(own), i, most) else {
                 all = false;
                 break;
@@ -244,6 +242,13 @@ mod tests {
         Sortie { depot: 0, flight, estimate: None, alone: false }
     }
 
+    /// [`dissolve_small`] on `sorties`, and its figures.
+    fn dissolve(w: &World, sorties: &mut Vec<Sortie>) -> FleetStats {
+        let mut stats = FleetStats::default();
+        dissolve_small(w, &Costs::new(w), sorties, &mut stats);
+        stats
+    }
+
     /// Sensor 0 due north, 10 moves out; sensor 1 two moves east of the
     /// fifth position on the way; the host flies north and straight back.
     fn day(max_moves: usize) -> (World, Vec<Sortie>) {
@@ -256,8 +261,7 @@ mod tests {
     #[test]
     fn a_lone_sensor_is_read_by_a_detour_from_a_flight_passing_near() {
         let (w, mut sorties) = day(150);
-        let mut stats = FleetStats::default();
-        dissolve_small(&w, &Costs::new(&w), &mut sorties, &mut stats);
+        let stats = dissolve(&w, &mut sorties);
         assert_eq!(sorties.len(), 1, "the lone sortie is gone");
         let f = &sorties[0].flight;
         // Two moves out and two back beat the 14 moves flown alone.
@@ -285,8 +289,7 @@ mod tests {
     #[test]
     fn a_small_sortie_is_dissolved_into_detours_only_if_all_its_sensors_go() {
         let (w, mut sorties) = two_reads(150);
-        let mut stats = FleetStats::default();
-        dissolve_small(&w, &Costs::new(&w), &mut sorties, &mut stats);
+        let stats = dissolve(&w, &mut sorties);
         assert_eq!(sorties.len(), 1);
         let f = &sorties[0].flight;
         assert!((0..4).all(|i| f.was_read(i)) && f.returned());
@@ -294,8 +297,7 @@ mod tests {
         assert_eq!((f.moves().len(), stats.sensors_spliced), (28, 2));
         // Room for the first detour only: nothing moves.
         let (w, mut sorties) = two_reads(25);
-        let mut stats = FleetStats::default();
-        dissolve_small(&w, &Costs::new(&w), &mut sorties, &mut stats);
+        let stats = dissolve(&w, &mut sorties);
         let moves: Vec<usize> = sorties.iter().map(|s| s.flight.moves().len()).collect();
         assert_eq!((moves, stats.sensors_spliced), (vec![20, 22], 0));
     }
@@ -305,8 +307,7 @@ mod tests {
         // The host may grow by 3 moves: a detour there and back takes 4.
         let (w, mut sorties) = day(23);
         let before: Vec<usize> = sorties.iter().map(|s| s.flight.moves().len()).collect();
-        let mut stats = FleetStats::default();
-        dissolve_small(&w, &Costs::new(&w), &mut sorties, &mut stats);
+        let stats = dissolve(&w, &mut sorties);
         let after: Vec<usize> = sorties.iter().map(|s| s.flight.moves().len()).collect();
         assert_eq!((after, stats.sensors_spliced), (before, 0));
         // A detour of 4 would not beat a lone sortie of 4 moves.
@@ -341,7 +342,7 @@ mod tests {
         let host = sortie(&w, &[(90, 10), (270, 10)], &[(10, 0)]);
         let alone = sortie(&w, &[(90, 4), (270, 4)], &[(4, 1)]);
         let mut sorties = vec![host, alone];
-        dissolve_small(&w, &Costs::new(&w), &mut sorties, &mut FleetStats::default());
+        dissolve(&w, &mut sorties);
         assert_eq!(sorties.len(), 1);
         let f = &sorties[0].flight;
         assert_eq!(f.moves().len(), 20);

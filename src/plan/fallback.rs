@@ -208,9 +208,6 @@ pub fn detour(
 ) -> Option<(usize, Vec<Heading>)> {
     let rules = world.rules();
     let s = world.sensors().get(sensor)?.position;
-    if max_depth == 0 || starts.is_empty() {
-        return None;
-    }
     bfs_from(world, starts, max_depth, &[s], rules.read_range(), |q| rules.in_read_range(q, s))
         .map(|(k, path, _)| (k, path))
 }
