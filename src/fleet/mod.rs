@@ -57,7 +57,7 @@ use crate::plan::{self, Effort, PlanConfig};
 use crate::world::World;
 use costs::Costs;
 use routes::{Route, Solver};
-use sortie::estimate_along;
+use sortie::{estimate_along, predict_with};
 pub use sortie::{FleetStats, Sortie};
 
 /// Fleet planner settings.
@@ -711,6 +711,14 @@ pub fn plan_fleet_with(
 const ABSORB_TRIES: usize = 4;
 const ABSORB_BATCH: usize = 2;
 
+/// A host is not offered a single where the cost model, scaled by the
+/// host's own flight ([`sortie::predict_with`]), puts the flight of both
+/// more than this share over the move limit. On the Kotka world with its
+/// depots on one side and on Helsinki 200 (README) every offer predicted
+/// over 1.05 times the limit flew over it (151 to 200 moves, or not at
+/// all), and the one that fitted was predicted at 149.2 and flew 148.
+const OFFER_SLACK: f64 = 1.05;
+
 /// Gives the sensor of every single-sensor sortie to another sortie where
 /// one flight of both fits and is no longer than the two flights apart.
 /// Judged by flights, not estimates: on real streets the estimates miss
@@ -719,6 +727,9 @@ const ABSORB_BATCH: usize = 2;
 /// Singles are taken in sensor order; each is tried in the sorties nearest
 /// to it, [`ABSORB_BATCH`] at a time, up to [`ABSORB_TRIES`], and of the
 /// first batch where some take it, the one that adds fewest moves does.
+/// A host the cost model says cannot fit the single ([`OFFER_SLACK`]) is
+/// not tried: a flight costs seconds, a prediction nothing. Where the
+/// model has no way to the single (a narrow gap), hosts are tried still.
 /// Deterministic: batches are fixed, whatever the number of threads.
 ///
 /// A single in `full_only` (its sortie alone needed the full planner's
@@ -756,6 +767,10 @@ fn absorb_singles(
             .iter()
             .enumerate()
             .filter(|&(k, s)| k != own && s.flight.moves().len() < limit)
+            .filter(|&(_, s)| {
+                predict_with(costs, s.depot, &s.flight, i)
+                    .is_none_or(|m| m <= OFFER_SLACK * limit as f64)
+            })
             // No flight from the host's depot reads both the single and
             // one of the host's sensors within the limit: no use flying.
             .filter(|&(_, s)| {

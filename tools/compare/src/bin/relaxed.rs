@@ -2,7 +2,9 @@
 //! day routed by aqmaps' own router on the pairwise-relaxed move costs
 //! (`fleet::costs::Model::Relaxed`: every leg its whole-move minimum, the
 //! read and return ranges taken off), with the move limit as each route's
-//! cap and, for comparison, a cap of 128.
+//! cap and, for comparison, caps of 140, 135 and 128 (a relaxed route
+//! flies a few moves longer than its cost, so only the lower caps give
+//! routes that fly within the limit).
 //!
 //!     cargo run --release --bin relaxed -- WORLD.geojson [ROUNDS_PER_SENSOR]
 //!
@@ -33,7 +35,7 @@ fn main() {
     );
     println!("| cap | relaxed moves | routes | seconds |");
     println!("|---|---|---|---|");
-    for cap in [world.rules().max_moves() as f64, 128.0] {
+    for cap in [world.rules().max_moves() as f64, 140.0, 135.0, 128.0] {
         let t = Instant::now();
         let mut solver = Solver::new(&costs, &sensors, cap, 5678);
         solver.construct(&sensors);
