@@ -6,7 +6,9 @@
 //! [`greedy`] flies to the nearest unread sensor (fewest moves, by BFS),
 //! over and over, and then home, keeping enough moves in hand to return;
 //! [`detour`] finds the shortest way from any of a flight's positions to a
-//! sensor's read range (the fleet splices it in there and back).
+//! sensor's read range (the fleet splices it in there and back), and
+//! [`out_and_back`] flies a one-sensor order that way (the order search
+//! weighs it against its beams).
 //! Positions are merged per small cell, so the search is bounded by the
 //! area's size, not by the number of paths, and a position too far from
 //! every target to reach one in the moves left is dropped. Merging can miss a read
@@ -125,6 +127,23 @@ fn bfs_cell(
     goal: &impl Fn(Point) -> bool,
     cell: f64,
 ) -> Option<(usize, Vec<Heading>, Point)> {
+    bfs_goals(world, starts, max_depth, targets, radius, goal, cell, false).into_iter().next()
+}
+
+/// [`bfs_cell`], returning with `all` every goal position reached in as
+/// few moves as the first (each once, by the first way found to it), in
+/// the order found; without `all`, only the first.
+#[allow(clippy::too_many_arguments)]
+fn bfs_goals(
+    world: &World,
+    starts: &[Point],
+    max_depth: usize,
+    targets: &[Point],
+    radius: f64,
+    goal: &impl Fn(Point) -> bool,
+    cell: f64,
+    all: bool,
+) -> Vec<(usize, Vec<Heading>, Point)> {
     let mut nodes: Vec<Node> = Vec::new();
     let mut seen: HashSet<(i64, i64)> = HashSet::new();
     let mut queue = VecDeque::new();
@@ -144,8 +163,10 @@ fn bfs_cell(
         path.reverse();
         (nodes[i].start as usize, path)
     };
+    let mut found: Vec<(usize, Vec<Heading>, Point)> = Vec::new();
     while let Some((idx, depth)) = queue.pop_front() {
-        if depth >= max_depth {
+        // Every goal is one move beyond a node of the first goal's depth.
+        if depth >= max_depth || found.first().is_some_and(|f| depth >= f.1.len()) {
             continue;
         }
         let p = nodes[idx].at;
@@ -155,9 +176,16 @@ fn bfs_cell(
                 continue;
             }
             if goal(q) {
+                if found.iter().any(|f| f.2 == q) {
+                    continue;
+                }
                 let (start, mut path) = path_to(&nodes, idx);
                 path.push(h);
-                return Some((start, path, q));
+                found.push((start, path, q));
+                if !all {
+                    return found;
+                }
+                continue;
             }
             // A position too far from every target to reach one in the
             // moves left is no way to the goal.
@@ -178,6 +206,9 @@ fn bfs_cell(
             }
         }
     }
+    if !found.is_empty() {
+        return found;
+    }
     let near = radius + TAIL as f64 * world.rules().move_length();
     for (i, node) in nodes.iter().enumerate() {
         let left = TAIL.min(max_depth.saturating_sub(node.depth as usize));
@@ -188,10 +219,10 @@ fn bfs_cell(
         if let Some(end) = tail(world, node.at, left, targets, radius, goal, &mut end_path) {
             let (start, mut path) = path_to(&nodes, i);
             path.extend(end_path);
-            return Some((start, path, end));
+            return vec![(start, path, end)];
         }
     }
-    None
+    Vec::new()
 }
 
 /// The shortest way the search finds from one of `starts` (positions of a
@@ -210,6 +241,42 @@ pub fn detour(
     let s = world.sensors().get(sensor)?.position;
     bfs_from(world, starts, max_depth, &[s], rules.read_range(), |q| rules.in_read_range(q, s))
         .map(|(k, path, _)| (k, path))
+}
+
+/// A flight that reads only `sensor`: out by a shortest way the search
+/// finds from `start` to its read range in at most `max_out` moves, back
+/// by the shortest way the search finds from any of the read positions
+/// those ways reach within return range of `start` (or the way out
+/// reversed, where that is no longer). `None` when no way out is found.
+/// Each heading is checked from the exact position it leaves, so the
+/// steps are legal moves.
+pub fn out_and_back(
+    world: &World,
+    start: Point,
+    sensor: usize,
+    max_out: usize,
+) -> Option<Vec<Step>> {
+    let rules = world.rules();
+    let s = world.sensors().get(sensor)?.position;
+    let reads = |q: Point| rules.in_read_range(q, s);
+    let (r, scale) = (rules.read_range(), rules.scale());
+    let mut outs = bfs_goals(world, &[start], max_out, &[s], r, &reads, CELL * scale, true);
+    if outs.is_empty() {
+        outs = bfs_goals(world, &[start], max_out, &[s], r, &reads, FINE * scale, true);
+    }
+    let first = outs.first()?;
+    let ends: Vec<Point> = outs.iter().map(|o| o.2).collect();
+    let home = |q: Point| rules.in_return_range(q, start);
+    let (out, back) =
+        match bfs_from(world, &ends, first.1.len(), &[start], rules.return_range(), home) {
+            Some((k, back, _)) if back.len() < first.1.len() => (outs[k].1.clone(), back),
+            _ => (first.1.clone(), first.1.iter().rev().map(|h| h.opposite()).collect()),
+        };
+    let n = out.len();
+    let mut steps: Vec<Step> =
+        out.into_iter().enumerate().map(|(i, h)| (h, (i + 1 == n).then_some(sensor))).collect();
+    steps.extend(back.into_iter().map(|h| (h, None)));
+    Some(steps)
 }
 
 /// Which sensors can be read from `start` at all (a read position is

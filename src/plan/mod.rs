@@ -288,6 +288,8 @@ const RANKED: usize = 300;
 /// Orders longer than this (a campus day has 33 sensors) divide the
 /// refinement budgets by [`LONG_BUDGET_DIVISOR`] and halve the final beam.
 const LONG_BUDGET_ORDER: usize = 40;
+/// A one-sensor order's second beam is this share of the wide one.
+const ONE_SENSOR_WIDE_SHARE: usize = 8;
 /// See [`LONG_BUDGET_ORDER`].
 const LONG_BUDGET_DIVISOR: usize = 2;
 
@@ -420,6 +422,9 @@ fn search_orders(
     if sensors.is_empty() {
         return None;
     }
+    if let [sensor] = *sensors {
+        return one_sensor(ctx, sensor, p);
+    }
     // Node 0 is the start, node k + 1 is sensors[k]; costs are symmetric
     // estimates of moves (see `beam::leg_estimate`).
     let target = |node: usize| if node == 0 { ctx.start_target } else { sensors[node - 1] };
@@ -522,6 +527,49 @@ fn search_orders(
         }
     }
     best
+}
+
+/// A flight reading one sensor: no order to choose, only a way there and
+/// back. The narrow beam, a beam of an eighth of the wide one's width and
+/// the breadth-first way out and back ([`fallback::out_and_back`]); the
+/// shortest wins, the beams on ties; the wide beam flies only where
+/// neither beam finds a flight. The way out is searched at most half the best
+/// beam's flight and a move long (no shorter flight has a longer shortest
+/// way out), deepening from a few moves beyond the straight line, so a
+/// sensor the beams cannot get to costs a short search where the way is
+/// short. A fleet sortie to a sensor at the edge of reach flew the wide
+/// beam for 3 to 9 s (Kotka, depots on one side, five such sorties of 145
+/// to 149 moves): the three together take about 1 to 4 s and fly as few
+/// moves, and on Helsinki 200 a sensor at the end of a narrow street
+/// that the beams reach in 81 moves is flown in 77.
+fn one_sensor(ctx: &Ctx, sensor: usize, p: &Params) -> Option<Vec<Step>> {
+    let rules = ctx.world.rules();
+    let limit = rules.max_moves();
+    let narrow = ctx.fly(&[sensor], p.narrow);
+    let mid = ctx.fly(&[sensor], (p.wide / ONE_SENSOR_WIDE_SHARE).max(p.narrow));
+    // Where both fail (a narrow slit), the wide one may not: on Helsinki
+    // 300 it flew 6 moves where the way out and back took 7.
+    let beam = [narrow, mid]
+        .into_iter()
+        .flatten()
+        .min_by_key(|s| s.len())
+        .or_else(|| ctx.fly(&[sensor], p.wide));
+    let max_out = beam.as_ref().map_or(limit, |s| s.len()) / 2 + 1;
+    let straight = ctx.world.sensors()[sensor].position.dist(ctx.start) - rules.read_range();
+    let mut out = ((straight / rules.move_length()).ceil().max(0.0) as usize + 4).min(max_out);
+    let way = loop {
+        if let Some(w) = fallback::out_and_back(ctx.world, ctx.start, sensor, out) {
+            break Some(w).filter(|w| w.len() <= limit);
+        }
+        if out >= max_out {
+            break None;
+        }
+        out = (out + out / 4 + 4).min(max_out);
+    };
+    match (beam, way) {
+        (Some(b), Some(w)) => Some(if w.len() < b.len() { w } else { b }),
+        (b, w) => b.or(w),
+    }
 }
 
 /// The order search, plus `p.restarts - 1` more runs on randomly perturbed
@@ -686,8 +734,8 @@ pub fn plan_unbounded(world: &World, start: Point, cfg: &PlanConfig) -> Result<P
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::Rect;
-    use crate::world::Sensor;
+    use crate::geometry::{Polygon, Rect};
+    use crate::world::{NoFlyZone, Sensor};
 
     /// A sensor 5 moves from the start and one 26 moves beyond it, with a
     /// limit of 20 moves: in either order the beams read the near one
@@ -705,5 +753,64 @@ mod tests {
         assert_eq!(got.err(), Some(Unfinished { stuck: Some(1) }));
         let near = world.restricted(&[0], None);
         assert!(plan_complete_in(&near, start, &cfg, None).unwrap().is_ok());
+    }
+
+    fn flown(world: &World, start: Point, steps: &[Step]) -> Flight {
+        let mut b = FlightBuilder::new(world, start).unwrap();
+        for &(h, r) in steps {
+            b.step(h, r).unwrap();
+        }
+        b.finish()
+    }
+
+    /// A sensor 10.5 moves due north on open ground: no flight can read it
+    /// in fewer than 10 moves (it is 9.83 moves beyond read range) or come
+    /// back in fewer than 9 (the read position is at least 8.83 moves
+    /// beyond return range); the way out and back reads on the tenth and
+    /// is home within a move of that, and the order search flies the 19.
+    #[test]
+    fn a_one_sensor_flight_goes_the_shortest_way_there_and_back() {
+        let area = Rect { min_x: 0.0, min_y: 0.0, max_x: 0.01, max_y: 0.01 };
+        let start = Point::new(0.005, 0.002);
+        let world =
+            World::new(Sensor::at(&[(0.005, 0.002 + 10.5 * 0.0003)]), vec![], area).unwrap();
+        let steps = fallback::out_and_back(&world, start, 0, 20).unwrap();
+        // Positions are merged per cell, so the way back may miss the
+        // one position 9 moves from home by a move.
+        assert!((19..=20).contains(&steps.len()), "{}", steps.len());
+        assert_eq!(steps.iter().position(|s| s.1.is_some()), Some(9));
+        let f = flown(&world, start, &steps);
+        assert!(f.was_read(0) && f.returned());
+        // Nine moves out cannot reach it.
+        assert!(fallback::out_and_back(&world, start, 0, 9).is_none());
+        let cfg = PlanConfig { seed: 1, effort: Effort::Default };
+        let planned = plan_complete_in(&world, start, &cfg, None).unwrap().unwrap();
+        assert_eq!(planned.moves().len(), 19);
+    }
+
+    /// A wall between the start and the sensor: the way out and back goes
+    /// round it, legally, and the order search's flight (beams against
+    /// that way) is no longer.
+    #[test]
+    fn a_one_sensor_flight_round_a_wall_is_no_longer_than_the_way_round() {
+        let area = Rect { min_x: 0.0, min_y: 0.0, max_x: 0.01, max_y: 0.01 };
+        let wall = [(0.003, 0.0055), (0.0062, 0.0055), (0.0062, 0.0058), (0.003, 0.0058)];
+        let pts: Vec<Point> = wall.iter().map(|&(x, y)| Point::new(x, y)).collect();
+        let zone = NoFlyZone { name: "wall".into(), polygon: Polygon::new(&pts).unwrap() };
+        let start = Point::new(0.005, 0.005);
+        let world = World::new(Sensor::at(&[(0.005, 0.0066)]), vec![zone], area).unwrap();
+        let steps = fallback::out_and_back(&world, start, 0, 75).unwrap();
+        let f = flown(&world, start, &steps);
+        assert!(f.was_read(0) && f.returned());
+        // Round the wall's east end: at least 7.1 moves out beyond read
+        // range, and no more than a few moves over that there and back.
+        let round = start.dist(Point::new(0.0062, 0.0055))
+            + Point::new(0.0062, 0.0058).dist(Point::new(0.005, 0.0066))
+            + 0.0003;
+        let floor = ((round - 0.0002) / 0.0003).ceil() as usize;
+        assert!(steps.len() >= 2 * floor - 2 && steps.len() <= 2 * floor + 4, "{}", steps.len());
+        let cfg = PlanConfig { seed: 1, effort: Effort::Default };
+        let planned = plan_complete_in(&world, start, &cfg, None).unwrap().unwrap();
+        assert!(planned.moves().len() <= steps.len());
     }
 }
