@@ -246,8 +246,9 @@ pub fn detour(
 /// A flight that reads only `sensor`: out by a shortest way the search
 /// finds from `start` to its read range in at most `max_out` moves, back
 /// by the shortest way the search finds from any of the read positions
-/// those ways reach within return range of `start` (or the way out
-/// reversed, where that is no longer). `None` when no way out is found.
+/// those ways reach within return range of `start`, or the first way out
+/// reversed where the search finds none shorter. `None` when no way out
+/// is found.
 /// Each heading is checked from the exact position it leaves, so the
 /// steps are legal moves.
 pub fn out_and_back(
