@@ -4,7 +4,12 @@
 //! read and return ranges taken off), with the move limit as each route's
 //! cap and, for comparison, caps of 140, 135 and 128 (a relaxed route
 //! flies a few moves longer than its cost, so only the lower caps give
-//! routes that fly within the limit).
+//! routes that fly within the limit). Each day is then flown and
+//! repaired exactly as aqmaps' own routes are (`fleet::plan_fleet_with`):
+//! whether routing on the relaxed costs would fly fewer moves than on the
+//! calibrated ones. helsinki-120, 200 rounds per sensor: caps 150, 140,
+//! 135 and 128 give 532, 558, 558 and 563 relaxed moves, flown 731, 712,
+//! 701 and 629 (aqmaps' own plan: 632).
 //!
 //!     cargo run --release --bin relaxed -- WORLD.geojson [ROUNDS_PER_SENSOR]
 //!
@@ -16,6 +21,8 @@ use std::time::Instant;
 
 use aqmaps::fleet::costs::{Costs, Model};
 use aqmaps::fleet::routes::Solver;
+use aqmaps::fleet::{plan_fleet_with, FleetConfig};
+use aqmaps::plan::Effort;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -33,8 +40,9 @@ fn main() {
         costs.len(),
         sensors.len()
     );
-    println!("| cap | relaxed moves | routes | seconds |");
-    println!("|---|---|---|---|");
+    println!("| cap | relaxed moves | routes | seconds | flown moves (sorties) |");
+    println!("|---|---|---|---|---|");
+    let cfg = FleetConfig { seed: 1, effort: Effort::Default };
     for cap in [world.rules().max_moves() as f64, 140.0, 135.0, 128.0] {
         let t = Instant::now();
         let mut solver = Solver::new(&costs, &sensors, cap, 5678);
@@ -42,11 +50,16 @@ fn main() {
         solver.local_search(&sensors);
         solver.iterate((rps * sensors.len() as f64) as usize, 10);
         solver.local_search(&sensors);
+        let seconds = t.elapsed().as_secs_f64();
+        // The routes flown and repaired as aqmaps' own are.
+        let flown =
+            plan_fleet_with(&world, &cfg, Some(&solver.routes()), &|_, _| {}).expect("a plan");
         println!(
-            "| {cap} | {} | {} | {:.1} |",
+            "| {cap} | {} | {} | {seconds:.1} | {} ({}) |",
             solver.total(),
             solver.routes().len(),
-            t.elapsed().as_secs_f64()
+            flown.total_moves(),
+            flown.sorties.len()
         );
     }
 }
