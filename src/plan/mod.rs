@@ -587,7 +587,9 @@ fn restarts(ctx: &Ctx, sensors: &[usize], p: &Params, seed: u64) -> Option<Vec<S
     };
     let p = if long { &scaled } else { p };
     let mut best = search_orders(ctx, sensors, p, seed, 0.0);
-    for r in 1..p.restarts as u64 {
+    // One sensor has no order to perturb: a restart would fly the same.
+    let restarts = if sensors.len() == 1 { 1 } else { p.restarts as u64 };
+    for r in 1..restarts {
         let sub = seed ^ r.wrapping_mul(0x9E37_79B9_7F4A_7C15);
         if let Some(steps) = search_orders(ctx, sensors, p, sub, p.noise) {
             if best.as_ref().is_none_or(|b| steps.len() < b.len()) {
