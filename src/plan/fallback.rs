@@ -248,21 +248,23 @@ pub fn detour(
 /// by the shortest way the search finds from any of the read positions
 /// those ways reach within return range of `start`, or the first way out
 /// reversed where the search finds none shorter. `None` when no way out
-/// is found.
-/// Each heading is checked from the exact position it leaves, so the
-/// steps are legal moves.
+/// is found. With `fine`, a way out the search does not find is searched
+/// again with the finer cell (16 times the positions: a caller deepening
+/// `max_out` asks for it only at the last depth). Each heading is checked
+/// from the exact position it leaves, so the steps are legal moves.
 pub fn out_and_back(
     world: &World,
     start: Point,
     sensor: usize,
     max_out: usize,
+    fine: bool,
 ) -> Option<Vec<Step>> {
     let rules = world.rules();
     let s = world.sensors().get(sensor)?.position;
     let reads = |q: Point| rules.in_read_range(q, s);
     let (r, scale) = (rules.read_range(), rules.scale());
     let mut outs = bfs_goals(world, &[start], max_out, &[s], r, &reads, CELL * scale, true);
-    if outs.is_empty() {
+    if outs.is_empty() && fine {
         outs = bfs_goals(world, &[start], max_out, &[s], r, &reads, FINE * scale, true);
     }
     let first = outs.first()?;

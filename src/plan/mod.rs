@@ -554,14 +554,21 @@ fn one_sensor(ctx: &Ctx, sensor: usize, p: &Params) -> Option<Vec<Step>> {
         .flatten()
         .min_by_key(|s| s.len())
         .or_else(|| ctx.fly(&[sensor], p.wide));
-    let max_out = beam.as_ref().map_or(limit, |s| s.len()) / 2 + 1;
     let straight = ctx.world.sensors()[sensor].position.dist(ctx.start) - rules.read_range();
-    let mut out = ((straight / rules.move_length()).ceil().max(0.0) as usize + 4).min(max_out);
+    let straight = (straight / rules.move_length()).ceil().max(0.0) as usize;
+    // Where no beam finished, a way out of more than twice the straight
+    // line is not looked for: the full planner's fallback is still there.
+    let max_out = match &beam {
+        Some(b) => b.len() / 2 + 1,
+        None => (limit / 2 + 1).min(2 * straight + 8),
+    };
+    let mut out = (straight + 4).min(max_out);
     let way = loop {
-        if let Some(w) = fallback::out_and_back(ctx.world, ctx.start, sensor, out) {
+        let last = out >= max_out;
+        if let Some(w) = fallback::out_and_back(ctx.world, ctx.start, sensor, out, last) {
             break Some(w).filter(|w| w.len() <= limit);
         }
-        if out >= max_out {
+        if last {
             break None;
         }
         out = (out + out / 4 + 4).min(max_out);
@@ -776,7 +783,7 @@ mod tests {
         let start = Point::new(0.005, 0.002);
         let world =
             World::new(Sensor::at(&[(0.005, 0.002 + 10.5 * 0.0003)]), vec![], area).unwrap();
-        let steps = fallback::out_and_back(&world, start, 0, 20).unwrap();
+        let steps = fallback::out_and_back(&world, start, 0, 20, true).unwrap();
         // Positions are merged per cell, so the way back may miss the
         // one position 9 moves from home by a move.
         assert!((19..=20).contains(&steps.len()), "{}", steps.len());
@@ -784,7 +791,7 @@ mod tests {
         let f = flown(&world, start, &steps);
         assert!(f.was_read(0) && f.returned());
         // Nine moves out cannot reach it.
-        assert!(fallback::out_and_back(&world, start, 0, 9).is_none());
+        assert!(fallback::out_and_back(&world, start, 0, 9, true).is_none());
         let cfg = PlanConfig { seed: 1, effort: Effort::Default };
         let planned = plan_complete_in(&world, start, &cfg, None).unwrap().unwrap();
         assert_eq!(planned.moves().len(), 19);
@@ -801,7 +808,7 @@ mod tests {
         let zone = NoFlyZone { name: "wall".into(), polygon: Polygon::new(&pts).unwrap() };
         let start = Point::new(0.005, 0.005);
         let world = World::new(Sensor::at(&[(0.005, 0.0066)]), vec![zone], area).unwrap();
-        let steps = fallback::out_and_back(&world, start, 0, 75).unwrap();
+        let steps = fallback::out_and_back(&world, start, 0, 75, true).unwrap();
         let f = flown(&world, start, &steps);
         assert!(f.was_read(0) && f.returned());
         // Round the wall's east end: at least 7.1 moves out beyond read
