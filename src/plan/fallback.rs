@@ -100,8 +100,12 @@ fn bfs_from(
     goal: impl Fn(Point) -> bool,
 ) -> Option<(usize, Vec<Heading>, Point)> {
     let scale = world.rules().scale();
-    bfs_cell(world, starts, max_depth, targets, radius, &goal, CELL * scale)
-        .or_else(|| bfs_cell(world, starts, max_depth, targets, radius, &goal, FINE * scale))
+    let first = |cell: f64| {
+        bfs_cell(world, starts, max_depth, targets, radius, &goal, cell * scale, false)
+            .into_iter()
+            .next()
+    };
+    first(CELL).or_else(|| first(FINE))
 }
 
 /// A position the search reached: where, from which node (`u32::MAX` for
@@ -115,26 +119,14 @@ struct Node {
     depth: u32,
 }
 
-/// [`bfs_from`] with one merge cell: if the merged search does not find
-/// the goal, exact tails of up to [`TAIL`] moves from every position
-/// reached near a target are tried, nearest to a start first.
-fn bfs_cell(
-    world: &World,
-    starts: &[Point],
-    max_depth: usize,
-    targets: &[Point],
-    radius: f64,
-    goal: &impl Fn(Point) -> bool,
-    cell: f64,
-) -> Option<(usize, Vec<Heading>, Point)> {
-    bfs_goals(world, starts, max_depth, targets, radius, goal, cell, false).into_iter().next()
-}
-
-/// [`bfs_cell`], returning with `all` every goal position reached in as
-/// few moves as the first (each once, by the first way found to it), in
-/// the order found; without `all`, only the first.
+/// [`bfs_from`] with one merge cell: the first goal position found, or
+/// with `all` every goal position reached in as few moves as the first
+/// (each once, by the first way found to it), in the order found. If the
+/// merged search finds no goal, exact tails of up to [`TAIL`] moves from
+/// every position reached near a target are tried, nearest to a start
+/// first, and the first that ends at a goal is the answer.
 #[allow(clippy::too_many_arguments)]
-fn bfs_goals(
+fn bfs_cell(
     world: &World,
     starts: &[Point],
     max_depth: usize,
@@ -263,9 +255,9 @@ pub fn out_and_back(
     let s = world.sensors().get(sensor)?.position;
     let reads = |q: Point| rules.in_read_range(q, s);
     let (r, scale) = (rules.read_range(), rules.scale());
-    let mut outs = bfs_goals(world, &[start], max_out, &[s], r, &reads, CELL * scale, true);
+    let mut outs = bfs_cell(world, &[start], max_out, &[s], r, &reads, CELL * scale, true);
     if outs.is_empty() && fine {
-        outs = bfs_goals(world, &[start], max_out, &[s], r, &reads, FINE * scale, true);
+        outs = bfs_cell(world, &[start], max_out, &[s], r, &reads, FINE * scale, true);
     }
     let first = outs.first()?;
     let ends: Vec<Point> = outs.iter().map(|o| o.2).collect();
