@@ -186,6 +186,8 @@ pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
                 "estimated_total": st.estimated_total,
                 "flights_planned": st.flights_planned,
                 "repair_rounds": st.repair_rounds,
+                "passes_flown": st.passes_flown,
+                "passes_kept": st.passes_kept,
                 "sensors_moved": st.sensors_moved,
                 "sensors_stuck": st.sensors_stuck,
                 "singles_absorbed": st.singles_absorbed,

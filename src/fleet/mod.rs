@@ -22,7 +22,10 @@
 //!    beams all hovered before one sensor gives up that sensor to a sortie
 //!    of its own, and every
 //!    route's cap is recalibrated from its flight; this repeats until all
-//!    fit;
+//!    fit; then the routes are searched again under the calibrated caps,
+//!    and the routes that search changed are flown (at the default effort
+//!    only where it changed at most `PASS_FLIGHTS`) and kept if the day
+//!    then flies shorter, every sensor kept;
 //! 5. a sensor that was in no route, or that no route could keep, is read
 //!    by a detour from a flown sortie where no sortie of its own could be
 //!    as short (`splice`), or gets a sortie of its own with the full
@@ -80,9 +83,25 @@ struct Knobs {
     cap_share: f64,
     /// Search-and-fly passes after the first flights calibrated the caps.
     passes: usize,
+    /// The most routes a pass may change and still be flown
+    /// ([`PASS_FLIGHTS`]); `None`: any number.
+    pass_flights: Option<usize>,
     /// Effort of every sortie's flight.
     flight: Effort,
 }
+
+/// At the default effort, a pass whose search changed more routes than
+/// this is not flown: its flights would cost about as much as the first
+/// ones (each sortie's flight is the day's expensive step, seconds on real
+/// blocks), for a gain the estimates cannot promise. Measured one pass
+/// each, flown whatever it changed, on 15 worlds (README "Fleet figures"):
+/// every pass that changed at most 4 routes flew no longer (Helsinki 200
+/// 844 → 755 moves, where the first flights showed a route 20 % under its
+/// estimate; Kotka 100 1,023 → 995; five others 1 to 3 shorter, or the
+/// same), while those changing 7 to 12 cost 10 to 44 s and flew longer
+/// (Helsinki 300, hd), lost a sensor (kd, Kotka 300) or gained a little
+/// (a random Kotka 200, ks250).
+const PASS_FLIGHTS: usize = 4;
 
 impl Knobs {
     fn of(effort: Effort) -> Knobs {
@@ -97,13 +116,15 @@ impl Knobs {
                 removed: 10,
                 cap_share,
                 passes: 0,
+                pass_flights: None,
                 flight: Effort::Fast,
             },
             Effort::Default => Knobs {
                 rounds_per_sensor: 200.0,
                 removed: 10,
                 cap_share,
-                passes: 0,
+                passes: 1,
+                pass_flights: Some(PASS_FLIGHTS),
                 flight: Effort::Default,
             },
             Effort::Max => Knobs {
@@ -111,6 +132,7 @@ impl Knobs {
                 removed: 10,
                 cap_share,
                 passes: 3,
+                pass_flights: None,
                 flight: Effort::Default,
             },
         }
@@ -531,10 +553,20 @@ pub fn plan_fleet_with(
     given: Option<&[Route]>,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<FleetPlan, FleetError> {
+    plan_with_knobs(world, cfg, Knobs::of(cfg.effort), given, progress)
+}
+
+/// [`plan_fleet_with`] by the knobs themselves (the tests turn some off).
+fn plan_with_knobs(
+    world: &World,
+    cfg: &FleetConfig,
+    knobs: Knobs,
+    given: Option<&[Route]>,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<FleetPlan, FleetError> {
     if world.depots().is_empty() {
         return Err(FleetError::NoDepot);
     }
-    let knobs = Knobs::of(cfg.effort);
     let flight_cfg = PlanConfig { seed: cfg.seed, effort: knobs.flight };
     let limit = world.rules().max_moves();
     let n = world.sensors().len();
@@ -623,12 +655,27 @@ pub fn plan_fleet_with(
         let before = solver.snapshot();
         let flown_before = flown.clone();
         let total_before = flown_total(&flown);
+        let estimated_before = solver.total();
         let t2 = Instant::now();
         solver.reseed(cfg.seed ^ (pass as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         solver.iterate(rounds / 2, knobs.removed);
         solver.local_search(&routable);
         let lost = settle(&costs, &mut solver, &routable, rounds / 4, knobs.removed);
         stats.routing_seconds += t2.elapsed().as_secs_f64();
+        let changed = (0..solver.slots())
+            .filter(|&k| {
+                let r = solver.route_at(k);
+                !r.seq.is_empty() && before.route(k).is_none_or(|b| b != r)
+            })
+            .count();
+        let bounded = knobs.pass_flights.is_some_and(|most| {
+            changed > most || solver.total() >= estimated_before || !lost.is_empty()
+        });
+        if changed == 0 || bounded {
+            solver.restore(&before);
+            continue;
+        }
+        stats.passes_flown += 1;
         // Routes that changed must be flown again.
         let mut trial: Vec<Option<Flight>> = (0..solver.slots())
             .map(|k| {
@@ -643,6 +690,7 @@ pub fn plan_fleet_with(
         let more = fly_until_fit(world, &mut solver, &mut trial, &fly, &mut stats, progress)?;
         if lost.is_empty() && more.is_empty() && flown_total(&trial) < total_before {
             flown = trial;
+            stats.passes_kept += 1;
         } else {
             solver.restore(&before);
             flown = flown_before;
@@ -866,3 +914,6 @@ fn fly_alone(world: &World, i: usize, fly: &Flying) -> Option<(Sortie, bool)> {
     }
     None
 }
+
+#[cfg(test)]
+mod tests;

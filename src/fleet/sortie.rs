@@ -42,6 +42,11 @@ pub struct FleetStats {
     pub flights_planned: usize,
     /// Flown-then-repaired rounds.
     pub repair_rounds: usize,
+    /// Search-and-fly passes whose changed routes were flown, and of them
+    /// those kept (their routes flew shorter in all, every sensor kept).
+    pub passes_flown: usize,
+    /// See [`FleetStats::passes_flown`].
+    pub passes_kept: usize,
     /// Sensors moved out of a route that did not fit.
     pub sensors_moved: usize,
     /// Sensors taken out of a route whose flight got stuck before them
