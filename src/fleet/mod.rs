@@ -306,6 +306,17 @@ enum Flown {
     Fails { stuck: Option<usize> },
 }
 
+/// Do routes `a` and `b` fly the same ([`fly_route`] flies a route's
+/// sensors in world order): the same depot and the same sensors?
+fn flies_as(a: &Route, b: &Route) -> bool {
+    let sorted = |r: &Route| {
+        let mut v = r.seq.clone();
+        v.sort_unstable();
+        v
+    };
+    a.depot == b.depot && a.seq.len() == b.seq.len() && sorted(a) == sorted(b)
+}
+
 /// Flies one route (its sensors in world order, so a one-route campus
 /// day is exactly the single flight) in its box and rebuilds the flight in
 /// the full world. A route that fails in its box is not flown again in a
@@ -662,12 +673,11 @@ fn plan_with_knobs(
         solver.local_search(&routable);
         let lost = settle(&costs, &mut solver, &routable, rounds / 4, knobs.removed);
         stats.routing_seconds += t2.elapsed().as_secs_f64();
-        let changed = (0..solver.slots())
-            .filter(|&k| {
-                let r = solver.route_at(k);
-                !r.seq.is_empty() && before.route(k).is_none_or(|b| b != r)
-            })
-            .count();
+        // A route flies the same whatever the order of its sensors
+        // (`fly_route`): only a route whose sensors changed is flown again.
+        let same = |k: usize| before.route(k).is_some_and(|b| flies_as(&b, &solver.route_at(k)));
+        let changed =
+            (0..solver.slots()).filter(|&k| !solver.route_at(k).seq.is_empty() && !same(k)).count();
         let bounded = knobs.pass_flights.is_some_and(|most| {
             changed > most || solver.total() >= estimated_before || !lost.is_empty()
         });
@@ -678,14 +688,7 @@ fn plan_with_knobs(
         stats.passes_flown += 1;
         // Routes that changed must be flown again.
         let mut trial: Vec<Option<Flight>> = (0..solver.slots())
-            .map(|k| {
-                let same = before.route(k).is_some_and(|r| r == solver.route_at(k));
-                if same {
-                    flown.get(k).cloned().flatten()
-                } else {
-                    None
-                }
-            })
+            .map(|k| if same(k) { flown.get(k).cloned().flatten() } else { None })
             .collect();
         let more = fly_until_fit(world, &mut solver, &mut trial, &fly, &mut stats, progress)?;
         if lost.is_empty() && more.is_empty() && flown_total(&trial) < total_before {
