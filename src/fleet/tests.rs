@@ -19,11 +19,11 @@ fn reads(plan: &FleetPlan, sensors: usize) -> (usize, Vec<usize>) {
 
 /// The default effort's second search (`PASS_FLIGHTS`) against the same
 /// knobs without it, on small generated cities whose short move limit
-/// makes days of several sorties (it runs both plans of each, about 9 s): a pass that is not flown, or flown and
-/// not kept, leaves the day exactly as it was (the routes and flights are
-/// restored); one that is kept reads every sensor the other plan reads,
-/// within the limit; and some passes are flown and kept, so the first two
-/// claims are about something.
+/// makes days of several sorties (both plans of each, about 11 s): a pass
+/// that is not flown, or flown and not kept, leaves the day exactly as it
+/// was (the routes and flights are restored); one that is kept reads every
+/// sensor the other plan reads, within the limit; and some passes are
+/// flown and kept, so the first two claims are about something.
 #[test]
 fn the_default_pass_is_kept_only_whole_and_otherwise_changes_nothing() {
     let default = Knobs::of(Effort::Default);
