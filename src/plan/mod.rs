@@ -654,11 +654,7 @@ pub fn plan_complete_in(
     let Some(steps) = portfolio(&ctx, &all, cfg.effort, cfg.seed) else {
         return Ok(Err(Unfinished { stuck: ctx.most_stuck() }));
     };
-    let mut b = FlightBuilder::new(world, start)?;
-    for (h, r) in steps {
-        b.step(h, r).map_err(PlanError::Internal)?;
-    }
-    let flight = b.finish();
+    let flight = build(world, start, &steps)?;
     if flight.returned() && flight.reads() == n {
         Ok(Ok(flight))
     } else {
@@ -721,11 +717,7 @@ pub fn plan_unbounded(world: &World, start: Point, cfg: &PlanConfig) -> Result<P
             }
         }
     };
-    let mut b = FlightBuilder::new(world, start)?;
-    for (h, r) in steps {
-        b.step(h, r).map_err(PlanError::Internal)?;
-    }
-    let flight = b.finish();
+    let flight = build(world, start, &steps)?;
     if !flight.returned() {
         return Err(PlanError::Stuck);
     }
@@ -738,6 +730,15 @@ pub fn plan_unbounded(world: &World, start: Point, cfg: &PlanConfig) -> Result<P
         }
     }
     Ok(Plan { flight, warnings, lower_bound: None })
+}
+
+/// The flight of `steps` from `start`, every move checked as it is made.
+fn build(world: &World, start: Point, steps: &[Step]) -> Result<Flight, PlanError> {
+    let mut b = FlightBuilder::new(world, start)?;
+    for &(h, r) in steps {
+        b.step(h, r).map_err(PlanError::Internal)?;
+    }
+    Ok(b.finish())
 }
 
 #[cfg(test)]
@@ -764,14 +765,6 @@ mod tests {
         assert!(plan_complete_in(&near, start, &cfg, None).unwrap().is_ok());
     }
 
-    fn flown(world: &World, start: Point, steps: &[Step]) -> Flight {
-        let mut b = FlightBuilder::new(world, start).unwrap();
-        for &(h, r) in steps {
-            b.step(h, r).unwrap();
-        }
-        b.finish()
-    }
-
     /// A sensor 10.5 moves due north on open ground: no flight can read it
     /// in fewer than 10 moves (it is 9.83 moves beyond read range) or come
     /// back in fewer than 9 (the read position is at least 8.83 moves
@@ -788,7 +781,7 @@ mod tests {
         // one position 9 moves from home by a move.
         assert!((19..=20).contains(&steps.len()), "{}", steps.len());
         assert_eq!(steps.iter().position(|s| s.1.is_some()), Some(9));
-        let f = flown(&world, start, &steps);
+        let f = build(&world, start, &steps).unwrap();
         assert!(f.was_read(0) && f.returned());
         // Nine moves out cannot reach it.
         assert!(fallback::out_and_back(&world, start, 0, 9, true).is_none());
@@ -809,7 +802,7 @@ mod tests {
         let start = Point::new(0.005, 0.005);
         let world = World::new(Sensor::at(&[(0.005, 0.0066)]), vec![zone], area).unwrap();
         let steps = fallback::out_and_back(&world, start, 0, 75, true).unwrap();
-        let f = flown(&world, start, &steps);
+        let f = build(&world, start, &steps).unwrap();
         assert!(f.was_read(0) && f.returned());
         // Round the wall's east end: at least 7.1 moves out beyond read
         // range, and no more than a few moves over that there and back.
