@@ -663,8 +663,9 @@ fn plan_with_knobs(
         flown.iter().flatten().map(|f| f.moves().len()).sum()
     };
     for pass in 0..passes {
+        // The trial's flights go to their own vector: `flown` is only
+        // replaced when the pass is kept.
         let before = solver.snapshot();
-        let flown_before = flown.clone();
         let total_before = flown_total(&flown);
         let estimated_before = solver.total();
         let t2 = Instant::now();
@@ -696,7 +697,6 @@ fn plan_with_knobs(
             stats.passes_kept += 1;
         } else {
             solver.restore(&before);
-            flown = flown_before;
         }
     }
     merge_pass(world, &mut solver, &mut flown, &fly, &mut stats, progress)?;
