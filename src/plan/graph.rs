@@ -88,6 +88,9 @@ struct Grid {
     /// of the target's `via` list that the cell's centre sees and that is
     /// shortest through (`u32::MAX`: none is seen).
     via_seen: std::cell::RefCell<rustc_hash::FxHashMap<(u32, u32, u32), u32>>,
+    /// The same for the relaxed graph's `via` lists, seen by the bound
+    /// rule (targets the planning graph has no way to).
+    relaxed_seen: std::cell::RefCell<rustc_hash::FxHashMap<(u32, u32, u32), u32>>,
 }
 
 const FREE_CELL: f64 = 1e-4;
@@ -169,6 +172,7 @@ impl Grid {
             vis_ny,
             sparse: Default::default(),
             via_seen: Default::default(),
+            relaxed_seen: Default::default(),
         }
     }
 
@@ -186,6 +190,7 @@ impl Grid {
             vis_ny: 0,
             sparse: Default::default(),
             via_seen: Default::default(),
+            relaxed_seen: Default::default(),
         }
     }
 
@@ -654,10 +659,28 @@ impl Geodesic {
     /// gathers there (real city blocks: a drone in a square hovering at a
     /// slit it cannot pass, because the corner beyond the slit is near).
     fn via_seen_from(&self, world: &World, p: Point, t: usize) -> Option<f64> {
+        self.seen_via(world, p, &self.via[t], t, Kind::Planning)
+    }
+
+    /// [`Geodesic::via_seen_from`] over `via` (target `t`'s list, in this
+    /// graph or in its relaxed one), the corners seen by the rule of `kind`
+    /// and cached in that kind's map.
+    fn seen_via(
+        &self,
+        world: &World,
+        p: Point,
+        via: &[(f64, Point)],
+        t: usize,
+        kind: Kind,
+    ) -> Option<f64> {
         let g = &self.grid;
         let (i, j) = g.cell(p, g.vis_cell, g.vis_nx, g.vis_ny)?;
         let key = (i as u32, j as u32, t as u32);
-        let cached = g.via_seen.borrow().get(&key).copied();
+        let cache = match kind {
+            Kind::Planning => &g.via_seen,
+            Kind::Bound => &g.relaxed_seen,
+        };
+        let cached = cache.borrow().get(&key).copied();
         let k = match cached {
             Some(k) => k,
             None => {
@@ -675,7 +698,6 @@ impl Geodesic {
                 // the Kotka extract 2.3 times fewer than in `d` order,
                 // which tests every corner nearer the target than the
                 // first one seen).
-                let via = &self.via[t];
                 let n = via.iter().take_while(|&&(d, _)| d < f64::INFINITY).count();
                 // A way is keyed by its length's bits (lengths are never
                 // negative, and + 0.0 makes a zero +0.0: the bits order
@@ -698,24 +720,31 @@ impl Geodesic {
                     }
                     let Some(Reverse((_, k))) = queue.pop() else { break };
                     let v = via[k as usize].1;
-                    if blockers.iter().any(|&z| zones[z].polygon.touches_segment(centre, v)) {
-                        continue;
-                    }
-                    if let Some(z) = world.zone_touching(centre, v) {
-                        blockers.push(z);
-                        continue;
-                    }
-                    // No zone is touched: the rest of the rule decides.
-                    if clear_of_zones_in(world, self.area.as_deref(), centre, v) {
+                    let seen = match kind {
+                        Kind::Planning => {
+                            if blockers.iter().any(|&z| zones[z].polygon.touches_segment(centre, v))
+                            {
+                                continue;
+                            }
+                            if let Some(z) = world.zone_touching(centre, v) {
+                                blockers.push(z);
+                                continue;
+                            }
+                            // No zone is touched: the rest of the rule decides.
+                            clear_of_zones_in(world, self.area.as_deref(), centre, v)
+                        }
+                        Kind::Bound => clear_in(Kind::Bound, world, None, centre, v),
+                    };
+                    if seen {
                         best = k;
                         break;
                     }
                 }
-                g.via_seen.borrow_mut().insert(key, best);
+                cache.borrow_mut().insert(key, best);
                 best
             }
         };
-        let &(d, v) = self.via[t].get(k as usize)?;
+        let &(d, v) = via.get(k as usize)?;
         Some(p.dist(v) + d)
     }
 
@@ -753,7 +782,23 @@ impl Geodesic {
             best = best.min(p.dist(v) + d);
         }
         match &self.relaxed {
-            Some(relaxed) if best.is_infinite() => relaxed.to_target(world, p, t),
+            Some(relaxed) if best.is_infinite() => {
+                // As above, by the bound rule: without the test a position
+                // beside a wall sees a notch behind it as near, and the
+                // beam hovers there (a sensor in a dead-end notch of a real
+                // block, which the planning rule's inflated corners do not
+                // enter, and a street on the wall's far side).
+                let target = relaxed.targets[t];
+                if self.kind == Kind::Planning
+                    && world.zones().len() > CHECKED_VIA_ZONES
+                    && !clear_in(Kind::Bound, world, None, p, target)
+                {
+                    if let Some(d) = self.seen_via(world, p, &relaxed.via[t], t, Kind::Bound) {
+                        return d;
+                    }
+                }
+                relaxed.to_target(world, p, t)
+            }
             _ => best,
         }
     }

@@ -270,3 +270,46 @@ fn ways_over_tangent_edges_alone_are_the_shortest_ways() {
     }
     assert!(bent > 50, "most ways bend ({bent})");
 }
+
+/// A sensor at the end of a dead-end notch too narrow for the planning
+/// rule (its inflated corners fall in the far wall: the planning graph
+/// has no way to it, the relaxed bound graph stands in), in a block with
+/// a street on its far side. From that street the notch's inner corners
+/// are a few metres away through the wall; the estimate must be the way
+/// round the block all the same, or a beam hovers in the street (a real
+/// Helsinki block: every beam of its route ran out of moves there). There
+/// are more than `CHECKED_VIA_ZONES` zones, as in a city.
+#[test]
+fn a_notch_behind_a_wall_is_estimated_the_way_round() {
+    let area = Rect { min_x: 0.0, min_y: 0.0, max_x: 0.01, max_y: 0.01 };
+    let pts = |v: &[(f64, f64)]| v.iter().map(|&(x, y)| Point::new(x, y)).collect::<Vec<_>>();
+    let half = 1.5e-5;
+    let block = Polygon::new(&pts(&[
+        (0.004, 0.004),
+        (0.005, 0.004),
+        (0.005, 0.006),
+        (0.004, 0.006),
+        (0.004, 0.005 + half),
+        (0.0046, 0.005 + half),
+        (0.0046, 0.005 - half),
+        (0.004, 0.005 - half),
+    ]))
+    .unwrap();
+    let mut zones = vec![NoFlyZone { name: "block".into(), polygon: block }];
+    for i in 0..CHECKED_VIA_ZONES {
+        let x = 0.0005 + i as f64 * 0.0005;
+        zones.push(square(x, 0.0005, x + 1e-4, 0.0006));
+    }
+    let sensor = Point::new(0.00459, 0.005);
+    let w = World::new(crate::world::Sensor::at(&[(sensor.x, sensor.y)]), zones, area).unwrap();
+    let g = Geodesic::new(Kind::Planning, &w, &[sensor, Point::new(0.002, 0.002)]);
+    assert!(g.relaxed.is_some() && g.between(0, 1).is_finite());
+    // Round the block: up the street, along the north face, down the west
+    // face to the notch and into it.
+    let round = 0.001 + 0.001 + 0.001 + 0.0006;
+    for y in [0.0048, 0.005, 0.0052] {
+        let street = Point::new(0.0052, y);
+        let d = g.to_target(&w, street, 0);
+        assert!(d > 0.9 * round, "from {street:?}: {d} (round the block: {round})");
+    }
+}
