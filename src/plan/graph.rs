@@ -83,6 +83,11 @@ struct Grid {
     vis: Vec<Cell<u8>>,
     vis_nx: usize,
     vis_ny: usize,
+    /// Side and numbers of the cells `via_seen` and `relaxed_seen` are
+    /// kept per ([`VIA_CELL`]).
+    via_cell: f64,
+    via_nx: usize,
+    via_ny: usize,
     sparse: std::cell::RefCell<rustc_hash::FxHashMap<(u32, u32, u32), bool>>,
     /// Fine cells that do not see a target: per (cell, target), the entry
     /// of the target's `via` list that the cell's centre sees and that is
@@ -97,6 +102,18 @@ const FREE_CELL: f64 = 1e-4;
 /// Largest grid (cells × targets) worth allocating.
 const MAX_GRID_CELLS: f64 = 3.2e7;
 const VIS_CELL: f64 = 2e-5;
+/// Side of the cells whose centres choose the corner a way goes through
+/// (`Geodesic::via_seen_from`): four fine cells ([`VIS_CELL`]) a side. The
+/// choice is a search over corners with a visibility test each, the
+/// costliest part of a city sortie's flight. Measured on 17 fleet worlds
+/// against the fine cell, one after the other: flights 0.55–0.6 times as
+/// long (kd 42.2 → 23.7 s, Kotka 300 41.4 → 25.7 s), and 31 moves fewer in
+/// all (Helsinki 300 916 → 887, Helsinki 200 755 → 743; random Kotka seed
+/// 2 −8, the built Kotka +6, hs180 +5; the rest within 4). Twice the fine
+/// cell gave 19 fewer, with flights 0.8 times as long. A centre is then up
+/// to 6·10⁻⁵ from the position (under a fifth of a move), so a wall that
+/// thin can stand between them.
+const VIA_CELL: f64 = 8e-5;
 
 impl Grid {
     fn new(world: &World, targets: usize) -> Grid {
@@ -155,6 +172,15 @@ impl Grid {
             ((area.width() / vis_cell).ceil().max(1.0), (area.height() / vis_cell).ceil().max(1.0));
         let (vis_nx, vis_ny) =
             if dims.0 * dims.1 < 4e9 { (dims.0 as usize, dims.1 as usize) } else { (0, 0) };
+        let via_cell = VIA_CELL * scale;
+        let (via_nx, via_ny) = if vis_nx > 0 {
+            (
+                (area.width() / via_cell).ceil().max(1.0) as usize,
+                (area.height() / via_cell).ceil().max(1.0) as usize,
+            )
+        } else {
+            (0, 0)
+        };
         let vis = if fits(vis_cell, targets) {
             (0..vis_nx * vis_ny * targets).map(|_| Cell::new(0)).collect()
         } else {
@@ -170,6 +196,9 @@ impl Grid {
             vis,
             vis_nx,
             vis_ny,
+            via_cell,
+            via_nx,
+            via_ny,
             sparse: Default::default(),
             via_seen: Default::default(),
             relaxed_seen: Default::default(),
@@ -188,6 +217,9 @@ impl Grid {
             vis: Vec::new(),
             vis_nx: 0,
             vis_ny: 0,
+            via_cell: VIA_CELL,
+            via_nx: 0,
+            via_ny: 0,
             sparse: Default::default(),
             via_seen: Default::default(),
             relaxed_seen: Default::default(),
@@ -652,8 +684,8 @@ impl Geodesic {
     }
 
     /// The way to target `t` from `p` over the corner that the centre of
-    /// `p`'s fine cell sees and that gives the shortest way (cached per
-    /// cell): `None` outside the grid or when the centre sees no corner
+    /// `p`'s [`VIA_CELL`] cell sees and that gives the shortest way (cached
+    /// per cell): `None` outside the grid or when the centre sees no corner
     /// with a way to `t`. Without the visibility test, a position beside a
     /// wall looks as close as a corner just behind the wall, and a beam
     /// gathers there (real city blocks: a drone in a square hovering at a
@@ -674,7 +706,7 @@ impl Geodesic {
         kind: Kind,
     ) -> Option<f64> {
         let g = &self.grid;
-        let (i, j) = g.cell(p, g.vis_cell, g.vis_nx, g.vis_ny)?;
+        let (i, j) = g.cell(p, g.via_cell, g.via_nx, g.via_ny)?;
         let key = (i as u32, j as u32, t as u32);
         let cache = match kind {
             Kind::Planning => &g.via_seen,
@@ -685,8 +717,8 @@ impl Geodesic {
             Some(k) => k,
             None => {
                 let centre = Point::new(
-                    g.area.min_x + (i as f64 + 0.5) * g.vis_cell,
-                    g.area.min_y + (j as f64 + 0.5) * g.vis_cell,
+                    g.area.min_x + (i as f64 + 0.5) * g.via_cell,
+                    g.area.min_y + (j as f64 + 0.5) * g.via_cell,
                 );
                 // The corner the centre sees with the shortest way through
                 // it, the earlier entry on a tie. Candidates are taken in
