@@ -883,35 +883,48 @@ fn absorb_singles(
 
 /// A sortie for sensor `i` alone, from the nearest depots (up to three),
 /// with the full single-flight planner (breadth-first fallback included);
-/// and whether the order search alone could not fly it.
+/// and whether the order search alone could not fly it. The order search
+/// is tried from every one of those depots before the full planner is
+/// tried from any: where the nearest depot is just out of reach, the full
+/// planner there is the dearest way to learn it (a Kotka world with two
+/// depots, README: 22 s for a flight that did not read the sensor, where
+/// the order search from the next depot flew it in 3.6 s).
 fn fly_alone(world: &World, i: usize, fly: &Flying) -> Option<(Sortie, bool)> {
     let p = world.sensors()[i].position;
     let mut depots: Vec<(f64, usize)> =
         world.depots().iter().enumerate().map(|(k, d)| (d.position.dist(p), k)).collect();
     depots.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let reach = world.rules().max_reach() + world.rules().read_range();
-    for &(d, k) in depots.iter().take(3) {
-        if d > reach {
-            break;
-        }
+    let near: Vec<usize> =
+        depots.iter().take(3).take_while(|&&(d, _)| d <= reach).map(|&(_, k)| k).collect();
+    let boxed = |k: usize| -> Option<(Point, World)> {
         let depot = world.depots()[k].position;
         let clip = Rect::around([depot, p])?.expanded(world.rules().max_reach() / 2.0);
         let clip = (!clip.covers(&world.area().bbox())).then_some(clip);
-        let sub = world.restricted(&[i], clip);
-        // The order search first (as a route is flown); the full planner,
-        // breadth-first fallback included, only where it fails.
-        let (flight, full) = match plan::plan_complete_in(&sub, depot, &fly.cfg, Some(&fly.city)) {
-            Ok(Ok(f)) => (Some(f), false),
-            Ok(Err(_)) => {
-                (plan::plan_unbounded(&sub, depot, &fly.cfg).ok().map(|p| p.flight), true)
+        Some((depot, world.restricted(&[i], clip)))
+    };
+    let sortie = |k: usize, depot: Point, flight: &Flight| -> Option<Sortie> {
+        if !(flight.was_read(0) && flight.returned()) {
+            return None;
+        }
+        let f = rebuild(world, depot, flight, &[i]).ok()?;
+        Some(Sortie { depot: k, flight: f, estimate: None, alone: true })
+    };
+    // The order search (as a route is flown), from each depot in turn.
+    for &k in &near {
+        let Some((depot, sub)) = boxed(k) else { continue };
+        if let Ok(Ok(f)) = plan::plan_complete_in(&sub, depot, &fly.cfg, Some(&fly.city)) {
+            if let Some(s) = sortie(k, depot, &f) {
+                return Some((s, false));
             }
-            Err(_) => (None, false),
-        };
-        let Some(flight) = flight else { continue };
-        if flight.was_read(0) && flight.returned() {
-            if let Ok(f) = rebuild(world, depot, &flight, &[i]) {
-                let sortie = Sortie { depot: k, flight: f, estimate: None, alone: true };
-                return Some((sortie, full));
+        }
+    }
+    // The full planner, breadth-first fallback included.
+    for &k in &near {
+        let Some((depot, sub)) = boxed(k) else { continue };
+        if let Ok(planned) = plan::plan_unbounded(&sub, depot, &fly.cfg) {
+            if let Some(s) = sortie(k, depot, &planned.flight) {
+                return Some((s, true));
             }
         }
     }

@@ -89,9 +89,9 @@ struct Grid {
     via_nx: usize,
     via_ny: usize,
     sparse: std::cell::RefCell<rustc_hash::FxHashMap<(u32, u32, u32), bool>>,
-    /// Fine cells that do not see a target: per (cell, target), the entry
-    /// of the target's `via` list that the cell's centre sees and that is
-    /// shortest through (`u32::MAX`: none is seen).
+    /// Per ([`VIA_CELL`] cell, target), for positions that do not see the
+    /// target: the entry of the target's `via` list that the cell's centre
+    /// sees and that is shortest through (`u32::MAX`: none is seen).
     via_seen: std::cell::RefCell<rustc_hash::FxHashMap<(u32, u32, u32), u32>>,
     /// The same for the relaxed graph's `via` lists, seen by the bound
     /// rule (targets the planning graph has no way to).
