@@ -105,11 +105,12 @@ const VIS_CELL: f64 = 2e-5;
 /// Side of the cells whose centres choose the corner a way goes through
 /// (`Geodesic::via_seen_from`): four fine cells ([`VIS_CELL`]) a side. The
 /// choice is a search over corners with a visibility test each, the
-/// costliest part of a city sortie's flight. Measured on 17 fleet worlds
-/// against the fine cell, one after the other: flights 0.55–0.6 times as
-/// long (kd 42.2 → 23.7 s, Kotka 300 41.4 → 25.7 s), and 31 moves fewer in
-/// all (Helsinki 300 916 → 887, Helsinki 200 755 → 743; random Kotka seed
-/// 2 −8, the built Kotka +6, hs180 +5; the rest within 4). Twice the fine
+/// costliest part of a city sortie's flight. Against the fine cell, one
+/// after the other on four fleet worlds: flights 0.5–0.6 times as long
+/// (kd 42.2 → 23.7 s, Kotka 300 41.4 → 25.7 s, Kotka 100 23.7 → 12.6 s,
+/// hd 34.3 → 18.6 s); over 17 fleet worlds, 31 moves fewer in all
+/// (Helsinki 300 916 → 887, Helsinki 200 755 → 743, random Kotka seed 2
+/// −8; the built Kotka +6, hs180 +5; the rest within 4). Twice the fine
 /// cell gave 19 fewer, with flights 0.8 times as long. A centre is then up
 /// to 6·10⁻⁵ from the position (under a fifth of a move), so a wall that
 /// thin can stand between them.
