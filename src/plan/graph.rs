@@ -820,10 +820,10 @@ impl Geodesic {
                 // beside a wall sees a notch behind it as near, and the
                 // beam hovers there (a sensor in a dead-end notch of a real
                 // block, which the planning rule's inflated corners do not
-                // enter, and a street on the wall's far side).
+                // enter, and a street on the wall's far side). Only a
+                // planning graph has a relaxed one.
                 let target = relaxed.targets[t];
-                if self.kind == Kind::Planning
-                    && world.zones().len() > CHECKED_VIA_ZONES
+                if world.zones().len() > CHECKED_VIA_ZONES
                     && !clear_in(Kind::Bound, world, None, p, target)
                 {
                     if let Some(d) = self.seen_via(world, p, &relaxed.via[t], t, Kind::Bound) {
