@@ -367,13 +367,16 @@ fn rebuild(
 /// limit gets a cap from its own flight and gives up its most expensive
 /// sensors to other routes (which must then be flown again). Every flight
 /// also calibrates its route's cap: its estimate times limit over moves.
-/// Sensors no route can take are returned.
+/// Sensors no route can take are returned; each route of a single sensor
+/// that did not fit is added to `alone_failed` as (sensor, depot), so the
+/// sensor's own sortie tries that depot last ([`fly_alone`]).
 fn fly_until_fit(
     world: &World,
     solver: &mut Solver,
     flown: &mut Vec<Option<Flight>>,
     fly: &Flying,
     stats: &mut FleetStats,
+    alone_failed: &mut Vec<(usize, usize)>,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<usize>, FleetError> {
     let limit = world.rules().max_moves() as f64;
@@ -408,7 +411,12 @@ fn fly_until_fit(
         let mut pending: Vec<usize> = Vec::new();
         for (k, r) in results {
             let est = solver.cost_at(k);
-            let over = match r? {
+            let as_flown = solver.route_at(k);
+            let r = r?;
+            if let ([s], false) = (as_flown.seq.as_slice(), matches!(r, Flown::Fits(_))) {
+                alone_failed.push((*s as usize, as_flown.depot));
+            }
+            let over = match r {
                 Flown::Fits(f) => {
                     let moves = f.moves().len().max(1) as f64;
                     solver.set_cap(k, est * limit / moves);
@@ -658,7 +666,18 @@ fn plan_with_knobs(
     // shorter.
     let t = Instant::now();
     let mut flown: Vec<Option<Flight>> = Vec::new();
-    let dropped = fly_until_fit(world, &mut solver, &mut flown, &fly, &mut stats, progress)?;
+    // (sensor, depot): a route of that sensor alone from that depot did
+    // not fit.
+    let mut alone_failed: Vec<(usize, usize)> = Vec::new();
+    let dropped = fly_until_fit(
+        world,
+        &mut solver,
+        &mut flown,
+        &fly,
+        &mut stats,
+        &mut alone_failed,
+        progress,
+    )?;
     let flown_total = |flown: &[Option<Flight>]| -> usize {
         flown.iter().flatten().map(|f| f.moves().len()).sum()
     };
@@ -691,7 +710,15 @@ fn plan_with_knobs(
         let mut trial: Vec<Option<Flight>> = (0..solver.slots())
             .map(|k| if same(k) { flown.get(k).cloned().flatten() } else { None })
             .collect();
-        let more = fly_until_fit(world, &mut solver, &mut trial, &fly, &mut stats, progress)?;
+        let more = fly_until_fit(
+            world,
+            &mut solver,
+            &mut trial,
+            &fly,
+            &mut stats,
+            &mut alone_failed,
+            progress,
+        )?;
         if lost.is_empty() && more.is_empty() && flown_total(&trial) < total_before {
             flown = trial;
             stats.passes_kept += 1;
@@ -716,7 +743,7 @@ fn plan_with_knobs(
     loners.dedup();
     let loners = splice::splice_loners(world, &costs, &mut sorties, &loners, &mut stats);
     let loner_sorties: Vec<(usize, Option<(Sortie, bool)>)> =
-        loners.par_iter().map(|&i| (i, fly_alone(world, i, &fly))).collect();
+        loners.par_iter().map(|&i| (i, fly_alone(world, i, &fly, &alone_failed))).collect();
     // Sensors that only the full planner reached, even alone.
     let mut full_only = Vec::new();
     for (i, s) in loner_sorties {
@@ -888,15 +915,27 @@ fn absorb_singles(
 /// tried from any: where the nearest depot is just out of reach, the full
 /// planner there is the dearest way to learn it (a Kotka world with two
 /// depots, README: 22 s for a flight that did not read the sensor, where
-/// the order search from the next depot flew it in 3.6 s).
-fn fly_alone(world: &World, i: usize, fly: &Flying) -> Option<(Sortie, bool)> {
+/// the order search from the next depot flew it in 3.6 s). A depot in
+/// `alone_failed` with this sensor (its route of this sensor alone did not
+/// fit) goes after the others: on a Kotka world with two depots (README)
+/// the order search from there failed again, in 20 s, where the other
+/// depot flew the sensor in 4–6 s.
+fn fly_alone(
+    world: &World,
+    i: usize,
+    fly: &Flying,
+    alone_failed: &[(usize, usize)],
+) -> Option<(Sortie, bool)> {
     let p = world.sensors()[i].position;
     let mut depots: Vec<(f64, usize)> =
         world.depots().iter().enumerate().map(|(k, d)| (d.position.dist(p), k)).collect();
     depots.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let reach = world.rules().max_reach() + world.rules().read_range();
-    let near: Vec<usize> =
+    let mut near: Vec<usize> =
         depots.iter().take(3).take_while(|&&(d, _)| d <= reach).map(|&(_, k)| k).collect();
+    // A depot whose route of this sensor alone did not fit is tried last
+    // (stable: nearest first otherwise).
+    near.sort_by_key(|&k| alone_failed.contains(&(i, k)));
     let boxed = |k: usize| -> Option<(Point, World)> {
         let depot = world.depots()[k].position;
         let clip = Rect::around([depot, p])?.expanded(world.rules().max_reach() / 2.0);

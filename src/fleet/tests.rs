@@ -72,3 +72,39 @@ fn the_default_pass_is_kept_only_whole_and_otherwise_changes_nothing() {
     }
     assert!(kept > 0 && flown >= kept, "no pass was kept on any of the worlds ({flown} flown)");
 }
+
+/// A sensor left to a sortie of its own is flown from its nearest depot,
+/// unless a route of it alone from that depot did not fit: then the other
+/// depots are tried first (on a Kotka world, README, the order search from
+/// such a depot failed again, for a fifth of the day's time). Either way
+/// the sortie reads it and comes back within the limit.
+#[test]
+fn a_loner_tries_the_depot_its_own_route_failed_from_last() {
+    let params = CityParams { depots: Some(2), ..CityParams::new(12, 5) };
+    let world = generate_city(&params);
+    let costs = Costs::new(&world);
+    let shared = costs.corner_graph();
+    let bound_cell = std::sync::OnceLock::new();
+    let bound = || bound_cell.get_or_init(|| corners::bound_graph(&world));
+    let cfg = PlanConfig { seed: 1, effort: Effort::Default };
+    let fly = Flying { cfg, city: CityGraphs { planning: &shared, bound: &bound } };
+    let p = world.sensors()[0].position;
+    let nearest = (0..2)
+        .min_by(|&a, &b| {
+            world.depots()[a].position.dist(p).total_cmp(&world.depots()[b].position.dist(p))
+        })
+        .unwrap();
+    let check = |s: &Sortie| {
+        assert!(s.alone && s.flight.was_read(0) && s.flight.returned());
+        assert!(s.flight.moves().len() <= world.rules().max_moves());
+    };
+    let (first, _) = fly_alone(&world, 0, &fly, &[]).expect("the nearest depot flies it");
+    check(&first);
+    assert_eq!(first.depot, nearest);
+    let (other, _) = fly_alone(&world, 0, &fly, &[(0, nearest)]).expect("the other depot flies it");
+    check(&other);
+    assert_eq!(other.depot, 1 - nearest);
+    // Another sensor's failure does not reorder this one's depots.
+    let (same, _) = fly_alone(&world, 0, &fly, &[(1, nearest)]).unwrap();
+    assert_eq!(same.depot, nearest);
+}
