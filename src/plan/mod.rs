@@ -565,7 +565,12 @@ fn one_sensor(ctx: &Ctx, sensor: usize, p: &Params) -> Option<Vec<Step>> {
     let mut out = (straight + 4).min(max_out);
     let way = loop {
         let last = out >= max_out;
-        if let Some(w) = fallback::out_and_back(ctx.world, ctx.start, sensor, out, last) {
+        // The finer cell (16 times the positions) only where no beam flew
+        // the sensor: after a beam it could only shorten a flight there
+        // is. On a Kotka world with two depots (README) it took 4 s of
+        // the day's 63, and memory 134 → 69 MB, for the same bytes.
+        let fine = last && beam.is_none();
+        if let Some(w) = fallback::out_and_back(ctx.world, ctx.start, sensor, out, fine) {
             break Some(w).filter(|w| w.len() <= limit);
         }
         if last {
