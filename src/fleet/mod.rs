@@ -808,7 +808,10 @@ const OFFER_SLACK: f64 = 1.05;
 /// A host the cost model says cannot fit the single ([`OFFER_SLACK`]) is
 /// not tried: a flight costs seconds, a prediction nothing. Where the
 /// model has no way to the single (a narrow gap), hosts are tried still.
-/// Deterministic: batches are fixed, whatever the number of threads.
+/// Deterministic: batches are fixed, whatever the number of threads. An
+/// offer whose sensors did not fit from its depot is not flown again
+/// (two singles offered to each other's sorties: on a Kotka world with
+/// two depots, README, 21 s of the day).
 ///
 /// A single in `full_only` (its sortie alone needed the full planner's
 /// breadth-first fallback) is not offered: a host's flight is planned by
@@ -833,6 +836,14 @@ fn absorb_singles(
         .filter(|i| !full_only.contains(i))
         .collect();
     singles.sort_unstable();
+    // (depot, sensors sorted) of the offers whose flight did not fit: two
+    // singles offered to each other's sorties make the same route twice.
+    let key = |r: &Route| -> (usize, Vec<u32>) {
+        let mut seq = r.seq.clone();
+        seq.sort_unstable();
+        (r.depot, seq)
+    };
+    let mut did_not_fit: Vec<(usize, Vec<u32>)> = Vec::new();
     for i in singles {
         // Still flown alone (an earlier single may have joined it).
         let Some(own) = sorties.iter().position(|s| s.flight.reads() == 1 && s.flight.was_read(i))
@@ -878,12 +889,21 @@ fn absorb_singles(
                     Route { depot: sorties[k].depot, seq }
                 })
                 .collect();
-            let flown: Vec<Result<Flown, FleetError>> =
-                tries.par_iter().map(|r| fly_route(world, r, fly)).collect();
-            stats.flights_planned += flown.len();
+            // A set of sensors that did not fit from this depot is not
+            // flown again: it would fly the same (`fly_route`).
+            let flown: Vec<Option<Result<Flown, FleetError>>> = tries
+                .par_iter()
+                .map(|r| (!did_not_fit.contains(&key(r))).then(|| fly_route(world, r, fly)))
+                .collect();
+            stats.flights_planned += flown.iter().flatten().count();
             progress(stats.flights_planned, stats.flights_planned);
-            for (&(_, k), r) in batch.iter().zip(flown) {
-                if let Flown::Fits(f) = r? {
+            for ((&(_, k), r), route) in batch.iter().zip(flown).zip(&tries) {
+                let Some(r) = r else { continue };
+                let r = r?;
+                if !matches!(r, Flown::Fits(_)) {
+                    did_not_fit.push(key(route));
+                }
+                if let Flown::Fits(f) = r {
                     let before = sorties[k].flight.moves().len();
                     let after = f.moves().len();
                     let added = after.saturating_sub(before);
