@@ -970,18 +970,29 @@ fn fly_alone(
         Some(Sortie { depot: k, flight: f, estimate: None, alone: true })
     };
     // The order search (as a route is flown), from each depot in turn.
+    let mut searched: Vec<usize> = Vec::new();
     for &k in &near {
         let Some((depot, sub)) = boxed(k) else { continue };
-        if let Ok(Ok(f)) = plan::plan_complete_in(&sub, depot, &fly.cfg, Some(&fly.city)) {
-            if let Some(s) = sortie(k, depot, &f) {
-                return Some((s, false));
+        match plan::plan_complete_in(&sub, depot, &fly.cfg, Some(&fly.city)) {
+            Ok(Ok(f)) => {
+                if let Some(s) = sortie(k, depot, &f) {
+                    return Some((s, false));
+                }
             }
+            Ok(Err(_)) => searched.push(k),
+            Err(_) => {}
         }
     }
-    // The full planner, breadth-first fallback included.
+    // The full planner, breadth-first fallback included (without its
+    // order search where that just failed from the same depot).
     for &k in &near {
         let Some((depot, sub)) = boxed(k) else { continue };
-        if let Ok(planned) = plan::plan_unbounded(&sub, depot, &fly.cfg) {
+        let planned = if searched.contains(&k) {
+            plan::plan_fallback(&sub, depot, &fly.cfg)
+        } else {
+            plan::plan_unbounded(&sub, depot, &fly.cfg)
+        };
+        if let Ok(planned) = planned {
             if let Some(s) = sortie(k, depot, &planned.flight) {
                 return Some((s, true));
             }

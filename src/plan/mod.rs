@@ -680,13 +680,38 @@ pub fn plan(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanE
 /// sortie, whose day has a bound of its own, in a city whose tens of
 /// thousands of corners the single-flight bound's exact graph cannot take.
 pub fn plan_unbounded(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanError> {
+    unbounded(world, start, cfg, true)
+}
+
+/// [`plan_unbounded`] for a caller whose [`plan_complete_in`] on the same
+/// world and start found no flight: its order search over every sensor is
+/// not run again (on the same corners it fails the same way: on a Kotka
+/// world with two depots, README, 5–6 s for each sensor no flight
+/// reached), so this goes straight to the flood and the fallback.
+pub fn plan_fallback(world: &World, start: Point, cfg: &PlanConfig) -> Result<Plan, PlanError> {
+    unbounded(world, start, cfg, false)
+}
+
+fn unbounded(
+    world: &World,
+    start: Point,
+    cfg: &PlanConfig,
+    search_first: bool,
+) -> Result<Plan, PlanError> {
     // Refuse a bad start before anything else.
     FlightBuilder::new(world, start)?;
     let n = world.sensors().len();
     let mut targets: Vec<Point> = world.sensors().iter().map(|s| s.position).collect();
     targets.push(start);
-    let graph = Geodesic::new(Kind::Planning, world, &targets);
-    let ctx = Ctx::new(world, &graph, start);
+    // The planning graph and context, built when an order search first
+    // needs them.
+    let graph = std::cell::OnceCell::new();
+    let ctx = std::cell::OnceCell::new();
+    let search = |sensors: &[usize]| {
+        let g = graph.get_or_init(|| Geodesic::new(Kind::Planning, world, &targets));
+        let c = ctx.get_or_init(|| Ctx::new(world, g, start));
+        portfolio(c, sensors, cfg.effort, cfg.seed)
+    };
     let all: Vec<usize> = (0..n).collect();
     let mut warnings = Vec::new();
     let mut wanted = all.clone();
@@ -696,7 +721,7 @@ pub fn plan_unbounded(world: &World, start: Point, cfg: &PlanConfig) -> Result<P
     // which reads as many as fit and warns about the rest.
     let max_moves = world.rules().max_moves();
     let searchable = |sensors: &[usize]| sensors.len() <= max_moves;
-    let first = if searchable(&all) { portfolio(&ctx, &all, cfg.effort, cfg.seed) } else { None };
+    let first = if search_first && searchable(&all) { search(&all) } else { None };
     let steps = match first {
         Some(steps) => steps,
         None => {
@@ -711,11 +736,8 @@ pub fn plan_unbounded(world: &World, start: Point, cfg: &PlanConfig) -> Result<P
                     ),
                 });
             }
-            let retry = if wanted.len() < n && searchable(&wanted) {
-                portfolio(&ctx, &wanted, cfg.effort, cfg.seed)
-            } else {
-                None
-            };
+            let retry =
+                if wanted.len() < n && searchable(&wanted) { search(&wanted) } else { None };
             match retry {
                 Some(steps) => steps,
                 None => fallback::greedy(world, start, &wanted).ok_or(PlanError::Stuck)?,
@@ -819,5 +841,35 @@ mod tests {
         let cfg = PlanConfig { seed: 1, effort: Effort::Default };
         let planned = plan_complete_in(&world, start, &cfg, None).unwrap().unwrap();
         assert!(planned.moves().len() <= steps.len());
+    }
+
+    /// The full planner without its first order search ([`plan_fallback`],
+    /// for a fleet loner whose order search just failed) ends where
+    /// [`plan_unbounded`] ends: a sensor in the open is read and the drone
+    /// comes back; one deep inside a zone is reported unreachable, by
+    /// both, with a flight that comes back without it.
+    #[test]
+    fn the_fallback_without_the_first_search_reads_what_the_full_planner_reads() {
+        let area = Rect { min_x: 0.0, min_y: 0.0, max_x: 0.01, max_y: 0.01 };
+        let block = [(0.004, 0.004), (0.008, 0.004), (0.008, 0.008), (0.004, 0.008)];
+        let pts: Vec<Point> = block.iter().map(|&(x, y)| Point::new(x, y)).collect();
+        let zone = NoFlyZone { name: "block".into(), polygon: Polygon::new(&pts).unwrap() };
+        let start = Point::new(0.001, 0.001);
+        let cfg = PlanConfig { seed: 1, effort: Effort::Default };
+        for (spot, readable) in [((0.003, 0.0065), true), ((0.006, 0.006), false)] {
+            let world = World::new(Sensor::at(&[spot]), vec![zone.clone()], area).unwrap();
+            for planned in [plan_fallback(&world, start, &cfg), plan_unbounded(&world, start, &cfg)]
+            {
+                let planned = planned.unwrap();
+                assert!(planned.flight.returned(), "{spot:?}");
+                assert!(planned.flight.moves().len() <= world.rules().max_moves());
+                assert_eq!(planned.flight.was_read(0), readable, "{spot:?}");
+                let warned = planned
+                    .warnings
+                    .iter()
+                    .any(|w| matches!(w, Warning::Unreachable { sensor: 0, .. }));
+                assert_eq!(warned, !readable, "{spot:?}");
+            }
+        }
     }
 }
