@@ -60,7 +60,7 @@ use crate::plan::{self, Effort, PlanConfig};
 use crate::world::World;
 use costs::Costs;
 use routes::{Route, Solver};
-use sortie::{estimate_along, predict_with};
+use sortie::{clip_box, estimate_along, predict_with};
 pub use sortie::{FleetStats, Sortie};
 
 /// Fleet planner settings.
@@ -235,22 +235,6 @@ fn hopeless(world: &World, i: usize) -> Option<String> {
             )
         })
     })
-}
-
-/// The box a route's flight is planned in: the route's sensors and depot
-/// with a margin of ten moves or a sixth of the route's extent; `None` when
-/// that covers the whole area (then nothing is clipped, and a one-sortie
-/// day is planned exactly like a single flight).
-fn clip_box(world: &World, sensors: &[usize], depot: Point) -> Option<Rect> {
-    let pts = sensors.iter().map(|&i| world.sensors()[i].position).chain([depot]);
-    let b = Rect::around(pts)?;
-    let margin = (10.0 * world.rules().move_length()).max(b.width().max(b.height()) / 6.0);
-    let clip = b.expanded(margin);
-    if clip.covers(&world.area().bbox()) {
-        None
-    } else {
-        Some(clip)
-    }
 }
 
 /// At most this many rounds of [`settle`].

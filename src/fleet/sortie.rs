@@ -1,11 +1,13 @@
 //! A sortie of a fleet plan and the figures of how a plan was made: the
 //! values the planner's steps (`mod.rs`, which flies and repairs routes,
 //! and `splice`, which adds detours to flown sorties) pass between them,
-//! and the cost model's moves along a flown sortie. Nothing is planned or
-//! flown here.
+//! the cost model's moves along a flown sortie, and the box a route's
+//! flight is planned in. Nothing is planned or flown here.
 
 use super::costs::Costs;
 use crate::flight::Flight;
+use crate::geometry::{Point, Rect};
+use crate::world::World;
 
 /// One sortie: a depot and a legal flight from it (sensor indices are the
 /// world's).
@@ -94,4 +96,20 @@ pub(super) fn predict_with(costs: &Costs, d: usize, f: &Flight, i: usize) -> Opt
     let added = between.fold(first_in.min(last_in), f64::min);
     let predicted = f.moves().len() as f64 * (est + added) / est;
     predicted.is_finite().then_some(predicted)
+}
+
+/// The box a route's flight is planned in: the route's sensors and depot
+/// with a margin of ten moves or a sixth of the route's extent; `None` when
+/// that covers the whole area (then nothing is clipped, and a one-sortie
+/// day is planned exactly like a single flight).
+pub(super) fn clip_box(world: &World, sensors: &[usize], depot: Point) -> Option<Rect> {
+    let pts = sensors.iter().map(|&i| world.sensors()[i].position).chain([depot]);
+    let b = Rect::around(pts)?;
+    let margin = (10.0 * world.rules().move_length()).max(b.width().max(b.height()) / 6.0);
+    let clip = b.expanded(margin);
+    if clip.covers(&world.area().bbox()) {
+        None
+    } else {
+        Some(clip)
+    }
 }
