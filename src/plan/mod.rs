@@ -774,6 +774,12 @@ mod tests {
     use crate::geometry::{Polygon, Rect};
     use crate::world::{NoFlyZone, Sensor};
 
+    /// A no-fly zone with these corners.
+    fn zone(name: &str, corners: &[(f64, f64)]) -> NoFlyZone {
+        let pts: Vec<Point> = corners.iter().map(|&(x, y)| Point::new(x, y)).collect();
+        NoFlyZone { name: name.into(), polygon: Polygon::new(&pts).unwrap() }
+    }
+
     /// A sensor 5 moves from the start and one 26 moves beyond it, with a
     /// limit of 20 moves: in either order the beams read the near one
     /// (first, or on the way) and run out of moves before the far one, and
@@ -823,9 +829,8 @@ mod tests {
     #[test]
     fn a_one_sensor_flight_round_a_wall_is_no_longer_than_the_way_round() {
         let area = Rect { min_x: 0.0, min_y: 0.0, max_x: 0.01, max_y: 0.01 };
-        let wall = [(0.003, 0.0055), (0.0062, 0.0055), (0.0062, 0.0058), (0.003, 0.0058)];
-        let pts: Vec<Point> = wall.iter().map(|&(x, y)| Point::new(x, y)).collect();
-        let zone = NoFlyZone { name: "wall".into(), polygon: Polygon::new(&pts).unwrap() };
+        let zone =
+            zone("wall", &[(0.003, 0.0055), (0.0062, 0.0055), (0.0062, 0.0058), (0.003, 0.0058)]);
         let start = Point::new(0.005, 0.005);
         let world = World::new(Sensor::at(&[(0.005, 0.0066)]), vec![zone], area).unwrap();
         let steps = fallback::out_and_back(&world, start, 0, 75, true).unwrap();
@@ -851,9 +856,7 @@ mod tests {
     #[test]
     fn the_fallback_without_the_first_search_reads_what_the_full_planner_reads() {
         let area = Rect { min_x: 0.0, min_y: 0.0, max_x: 0.01, max_y: 0.01 };
-        let block = [(0.004, 0.004), (0.008, 0.004), (0.008, 0.008), (0.004, 0.008)];
-        let pts: Vec<Point> = block.iter().map(|&(x, y)| Point::new(x, y)).collect();
-        let zone = NoFlyZone { name: "block".into(), polygon: Polygon::new(&pts).unwrap() };
+        let zone = zone("block", &[(0.004, 0.004), (0.008, 0.004), (0.008, 0.008), (0.004, 0.008)]);
         let start = Point::new(0.001, 0.001);
         let cfg = PlanConfig { seed: 1, effort: Effort::Default };
         for (spot, readable) in [((0.003, 0.0065), true), ((0.006, 0.006), false)] {
