@@ -8,7 +8,7 @@
 //! scan of every edge, only faster.
 
 use super::grid::Grid;
-use super::plane::{orient, segments_intersect, Orientation, Point, Rect};
+use super::plane::{orient, point_segment_dist, segments_intersect, Orientation, Point, Rect};
 
 /// A polygon: one outer ring and any number of holes, each stored without
 /// the repeated closing vertex.
@@ -297,6 +297,38 @@ impl Polygon {
         }
     }
 
+    /// The edges the closed segment `from → to` may meet: with the edge
+    /// index, those listed in the cells it passes (some more than once);
+    /// without, every edge. Every edge the segment meets is among them.
+    pub fn edges_near_segment(
+        &self,
+        from: Point,
+        to: Point,
+    ) -> impl Iterator<Item = (Point, Point)> + '_ {
+        let (indexed, all) = match &self.index {
+            Some(index) => (Some(index.near_segment(from, to).map(|id| self.edge(id))), None),
+            None => (None, Some(self.edges())),
+        };
+        indexed.into_iter().flatten().chain(all.into_iter().flatten())
+    }
+
+    /// Is some edge within `margin` of `p` (by [`point_segment_dist`])?
+    /// With the edge index only the edges of the cells around `p` are
+    /// measured; the answer is the same as over every edge.
+    pub fn boundary_within(&self, p: Point, margin: f64) -> bool {
+        let near = |(a, b): (Point, Point)| point_segment_dist(p, a, b) <= margin;
+        match &self.index {
+            Some(index) => {
+                // Twice the margin: the box's own rounding cannot lose an
+                // edge that the distance, rounded too, calls near.
+                let pad = 2.0 * margin;
+                let (lo, hi) = (Point::new(p.x - pad, p.y - pad), Point::new(p.x + pad, p.y + pad));
+                index.near_box(lo, hi).any(|id| near(self.edge(id)))
+            }
+            None => self.edges().any(near),
+        }
+    }
+
     /// The first edge (in ring order, counting every ring) that the closed
     /// segment meets, for messages.
     pub fn first_edge_met(&self, from: Point, to: Point) -> Option<(usize, Point, Point)> {
@@ -461,6 +493,16 @@ impl EdgeIndex {
     fn near_segment(&self, a: Point, b: Point) -> impl Iterator<Item = u32> + '_ {
         let nx = self.grid.nx;
         self.grid.segment_cells(a, b, 0.0).flat_map(move |(j, i0, i1)| {
+            let (s, e) = (self.start[j * nx + i0] as usize, self.start[j * nx + i1 + 1] as usize);
+            self.cells[s..e].iter().copied()
+        })
+    }
+
+    /// Edge ids listed in the cells of the box `lo`–`hi` (possibly with
+    /// repeats): every edge with a point in the box is among them.
+    fn near_box(&self, lo: Point, hi: Point) -> impl Iterator<Item = u32> + '_ {
+        let nx = self.grid.nx;
+        self.grid.box_cells(lo, hi).flat_map(move |(j, i0, i1)| {
             let (s, e) = (self.start[j * nx + i0] as usize, self.start[j * nx + i1 + 1] as usize);
             self.cells[s..e].iter().copied()
         })

@@ -129,3 +129,49 @@ fn segment_intersection_degenerate_cases() {
     assert!(!segments_cross_properly(p(0.0, 0.0), p(2.0, 0.0), p(1.0, 0.0), p(3.0, 0.0)));
     assert!(segments_cross_properly(p(0.0, 0.0), p(2.0, 2.0), p(0.0, 2.0), p(2.0, 0.0)));
 }
+
+/// A star of `n` spikes around (`cx`, `cy`) at a latitude's size (big
+/// enough for the edge index), its radii drawn from `next`.
+fn star(n: usize, cx: f64, cy: f64, next: &mut impl FnMut() -> f64) -> Polygon {
+    let ring: Vec<Point> = (0..n)
+        .map(|k| {
+            let a = k as f64 / n as f64 * std::f64::consts::TAU;
+            let r = if k % 2 == 0 { 1e-3 } else { 2e-4 + 6e-4 * next() };
+            p(cx + r * a.cos(), cy + r * a.sin())
+        })
+        .collect();
+    Polygon::new(&ring).unwrap()
+}
+
+#[test]
+fn the_indexed_edge_queries_find_what_every_edge_finds() {
+    let mut next = super::stream::unit_stream(22);
+    let (cx, cy) = (26.95, 60.52);
+    let poly = star(80, cx, cy, &mut next);
+    let mut at = || p(cx + 2.4e-3 * (next() - 0.5), cy + 2.4e-3 * (next() - 0.5));
+    let mut met = 0;
+    for _ in 0..2_000 {
+        let (a, b) = (at(), at());
+        let near: Vec<(Point, Point)> = poly.edges_near_segment(a, b).collect();
+        for e in poly.edges().filter(|&(u, v)| segments_intersect(a, b, u, v)) {
+            met += 1;
+            assert!(near.contains(&e), "{a:?} -> {b:?} meets {e:?}, not listed");
+        }
+    }
+    assert!(met > 1_000, "the segments met only {met} edges");
+    // Points on, beside and away from the edges, at margins from a hair
+    // to a hundredth of the star.
+    let mut within = 0;
+    for (k, (u, v)) in poly.edges().enumerate() {
+        for t in [0.0, 0.3, 0.999] {
+            let on = p(u.x + t * (v.x - u.x), u.y + t * (v.y - u.y));
+            for (off, margin) in [(0.0, 1e-12), (3e-12, 1e-12), (1e-9, 1e-12), (2e-5, 1e-5)] {
+                let q = p(on.x + off * (k as f64).cos(), on.y + off * (k as f64).sin());
+                let every = poly.edges().any(|(u, v)| point_segment_dist(q, u, v) <= margin);
+                within += usize::from(every);
+                assert_eq!(poly.boundary_within(q, margin), every, "{q:?} at {margin}");
+            }
+        }
+    }
+    assert!(within > 0 && within < 80 * 3 * 4, "{within} of the points were near");
+}

@@ -325,7 +325,7 @@ fn enters_deeply(poly: &crate::geometry::Polygon, a: Point, b: Point) -> bool {
     if len2 > 0.0 {
         // The parameter along a→b of a point (projected onto the line).
         let along = |p: Point| ((p.x - a.x) * dx + (p.y - a.y) * dy) / len2;
-        for (p, q) in poly.edges() {
+        for (p, q) in poly.edges_near_segment(a, b) {
             if !segments_intersect(a, b, p, q) {
                 continue;
             }
@@ -343,9 +343,7 @@ fn enters_deeply(poly: &crate::geometry::Polygon, a: Point, b: Point) -> bool {
     let scale =
         [a.x, a.y, b.x, b.y, lo.x, lo.y, hi.x, hi.y].iter().fold(1.0f64, |m, v| m.max(v.abs()));
     let margin = DEEP * scale;
-    let deep = |m: Point| {
-        poly.contains_interior(m) && poly.edges().all(|(p, q)| point_segment_dist(m, p, q) > margin)
-    };
+    let deep = |m: Point| poly.contains_interior(m) && !poly.boundary_within(m, margin);
     cuts.windows(2).any(|w| {
         let t = 0.5 * (w[0] + w[1]);
         w[1] > w[0] && deep(Point::new(a.x + t * dx, a.y + t * dy))
@@ -766,7 +764,21 @@ impl Geodesic {
                             // No zone is touched: the rest of the rule decides.
                             clear_of_zones_in(world, self.area.as_deref(), centre, v)
                         }
-                        Kind::Bound => clear_in(Kind::Bound, world, None, centre, v),
+                        Kind::Bound => {
+                            // `clear_in` by the bound rule, saying which
+                            // zone blocks.
+                            let deep = |z: usize| enters_deeply(&zones[z].polygon, centre, v);
+                            if blockers.iter().any(|&z| deep(z)) {
+                                continue;
+                            }
+                            if let Some(z) =
+                                world.zones_near(centre, v).into_iter().find(|&z| deep(z))
+                            {
+                                blockers.push(z);
+                                continue;
+                            }
+                            true
+                        }
                     };
                     if seen {
                         best = k;
