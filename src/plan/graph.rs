@@ -546,9 +546,10 @@ impl Geodesic {
         let verts: Vec<Point> = match kind {
             Kind::Planning => planning_corners(zones, area, inflate)
                 .into_iter()
-                .filter(|&p| {
-                    area.contains_strictly(p) && !zones.iter().any(|z| z.polygon.contains_closed(p))
-                })
+                // Free positions (the zone index finds the zones that may
+                // hold one: a box has thousands of corners and hundreds of
+                // zones).
+                .filter(|&p| world.position_is_free(p))
                 .collect(),
             Kind::Bound if exact => {
                 zones.iter().flat_map(|z| z.polygon.rings().iter().flatten().copied()).collect()
