@@ -72,6 +72,11 @@ struct Grid {
     /// Coarse cells: bit `z` set when a move starting in the cell could
     /// touch zone `z` (all bits set when there are more than 64 zones).
     near: Vec<u64>,
+    /// Coarse cells, where there are more than 64 zones: the zones a move
+    /// starting in the cell could touch, found when a move first asks.
+    near_zones: Vec<std::cell::OnceCell<Box<[u32]>>>,
+    /// How far from a coarse cell's centre a move starting in it can reach.
+    reach: f64,
     /// Coarse cells: true when a move starting in the cell could touch the
     /// area polygon's boundary (always true when the area has no polygon
     /// part, which is then not consulted).
@@ -138,6 +143,10 @@ impl Grid {
             (0, 0)
         };
         let half_diag = free_cell * std::f64::consts::FRAC_1_SQRT_2;
+        // Every point of a cell is within half_diag of its centre; a move
+        // from it stays within a move length of that point. A margin of
+        // 1 % covers rounding.
+        let reach = (half_diag + move_length) * 1.01;
         let mut near = vec![u64::MAX; free_nx * free_ny];
         let mut edge = vec![true; free_nx * free_ny];
         let polygon = world.area().polygon_part();
@@ -147,28 +156,27 @@ impl Grid {
                     area.min_x + (i as f64 + 0.5) * free_cell,
                     area.min_y + (j as f64 + 0.5) * free_cell,
                 );
-                // Every point of the cell is within half_diag of c; a move
-                // from it stays within a move length of that point. A margin
-                // of 1 % covers rounding.
-                let need = (half_diag + move_length) * 1.01;
                 if let Some(poly) = polygon {
                     edge[j * free_nx + i] =
-                        poly.edges().any(|(a, b)| point_segment_dist(c, a, b) <= need);
+                        poly.edges().any(|(a, b)| point_segment_dist(c, a, b) <= reach);
                 }
                 if zones.len() > 64 {
                     continue;
                 }
                 let mut bits = 0u64;
                 for (k, z) in zones.iter().enumerate() {
-                    let close = z.polygon.contains_closed(c)
-                        || z.polygon.edges().any(|(a, b)| point_segment_dist(c, a, b) <= need);
-                    if close {
+                    if zone_within(&z.polygon, c, reach) {
                         bits |= 1u64 << k;
                     }
                 }
                 near[j * free_nx + i] = bits;
             }
         }
+        let near_zones = if zones.len() > 64 {
+            (0..free_nx * free_ny).map(|_| std::cell::OnceCell::new()).collect()
+        } else {
+            Vec::new()
+        };
         let dims =
             ((area.width() / vis_cell).ceil().max(1.0), (area.height() / vis_cell).ceil().max(1.0));
         let (vis_nx, vis_ny) =
@@ -192,6 +200,8 @@ impl Grid {
             free_cell,
             vis_cell,
             near,
+            near_zones,
+            reach,
             edge,
             free_nx,
             vis,
@@ -213,6 +223,8 @@ impl Grid {
             free_cell: FREE_CELL,
             vis_cell: VIS_CELL,
             near: Vec::new(),
+            near_zones: Vec::new(),
+            reach: 0.0,
             edge: Vec::new(),
             free_nx: 0,
             vis: Vec::new(),
@@ -241,12 +253,39 @@ impl Grid {
             .map_or(u64::MAX, |(i, j)| self.near[j * self.free_nx + i])
     }
 
+    /// The zones a move from `p` might touch, where there are too many for
+    /// [`Grid::near`]'s mask: `None` outside the grid or with few zones.
+    fn near_zones(&self, world: &World, p: Point) -> Option<&[u32]> {
+        let ny = self.near_zones.len() / self.free_nx.max(1);
+        let (i, j) = self.cell(p, self.free_cell, self.free_nx, ny)?;
+        let list = self.near_zones[j * self.free_nx + i].get_or_init(|| {
+            let c = Point::new(
+                self.area.min_x + (i as f64 + 0.5) * self.free_cell,
+                self.area.min_y + (j as f64 + 0.5) * self.free_cell,
+            );
+            // The index lists every zone with a point within `reach`.
+            let zones = world.zones();
+            world
+                .zones_along(c, c, self.reach)
+                .into_iter()
+                .filter(|&k| zone_within(&zones[k].polygon, c, self.reach))
+                .map(|k| k as u32)
+                .collect()
+        });
+        Some(list)
+    }
+
     /// Might a move from `p` touch the area polygon's boundary?
     fn edge_near(&self, p: Point) -> bool {
         let ny = self.edge.len() / self.free_nx.max(1);
         self.cell(p, self.free_cell, self.free_nx, ny)
             .is_none_or(|(i, j)| self.edge[j * self.free_nx + i])
     }
+}
+
+/// Does the closed polygon hold `c` or come within `reach` of it?
+fn zone_within(poly: &crate::geometry::Polygon, c: Point, reach: f64) -> bool {
+    poly.contains_closed(c) || poly.boundary_within(c, reach)
 }
 
 /// Is the segment usable under `kind`'s rule? The planning rule also keeps
@@ -633,10 +672,15 @@ impl Geodesic {
             }
         }
         let near = self.grid.near(from);
-        if near == u64::MAX {
-            return world.move_is_legal(from, to);
-        }
         let zones = world.zones();
+        if near == u64::MAX {
+            return match self.grid.near_zones(world, from) {
+                Some(list) => {
+                    !list.iter().any(|&k| zones[k as usize].polygon.touches_segment(from, to))
+                }
+                None => world.move_is_legal(from, to),
+            };
+        }
         let mut bits = near;
         while bits != 0 {
             let k = bits.trailing_zeros() as usize;

@@ -313,3 +313,54 @@ fn a_notch_behind_a_wall_is_estimated_the_way_round() {
         assert!(d > 0.9 * round, "from {street:?}: {d} (round the block: {round})");
     }
 }
+
+/// A block of streets: `n` × `n` square zones of side 4e-4 every 1e-3
+/// degrees, in an area of `n` × 1e-3 a side (campus rules).
+fn blocks(n: usize) -> World {
+    let side = n as f64 * 1e-3;
+    let mut zones = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let (x, y) = (i as f64 * 1e-3 + 3e-4, j as f64 * 1e-3 + 3e-4);
+            zones.push(square(x, y, x + 4e-4, y + 4e-4));
+        }
+    }
+    let s = crate::world::Sensor {
+        location: "corner.sensor".into(),
+        position: Point::new(1e-4, 1e-4),
+        battery: 50.0,
+        reading: crate::world::Reading::Value(1.0),
+    };
+    let area = Rect { min_x: 0.0, min_y: 0.0, max_x: side, max_y: side };
+    World::new(vec![s], zones, area).unwrap()
+}
+
+#[test]
+fn the_grids_move_test_agrees_with_the_worlds_with_few_zones_and_with_many() {
+    // 49 zones fit the grid's bit masks; 100 need its lists.
+    for n in [7, 10] {
+        let world = blocks(n);
+        let g = Geodesic::new(Kind::Planning, &world, &[world.sensors()[0].position]);
+        let mut next = crate::geometry::unit_stream(n as u64);
+        let side = n as f64 * 1e-3;
+        let (mut legal, mut refused) = (0, 0);
+        for _ in 0..3_000 {
+            let from = Point::new(side * next(), side * next());
+            if !world.position_is_free(from) {
+                continue;
+            }
+            for h in crate::geometry::Heading::ALL {
+                let (dx, dy) = world.rules().step(h);
+                let to = Point::new(from.x + dx, from.y + dy);
+                let expected = world.move_is_legal(from, to);
+                assert_eq!(g.move_is_legal(&world, from, to), expected, "{from:?} -> {to:?}");
+                if expected {
+                    legal += 1;
+                } else {
+                    refused += 1;
+                }
+            }
+        }
+        assert!(legal > 10_000 && refused > 10_000, "{n}: {legal} legal, {refused} refused");
+    }
+}
