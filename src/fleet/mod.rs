@@ -953,11 +953,14 @@ fn fly_alone(
         let f = rebuild(world, depot, flight, &[i]).ok()?;
         Some(Sortie { depot: k, flight: f, estimate: None, alone: true })
     };
+    // Each depot's box, cut once for both searches.
+    let boxes: Vec<(usize, Point, World)> =
+        near.iter().filter_map(|&k| boxed(k).map(|(depot, sub)| (k, depot, sub))).collect();
     // The order search (as a route is flown), from each depot in turn.
     let mut searched: Vec<usize> = Vec::new();
-    for &k in &near {
-        let Some((depot, sub)) = boxed(k) else { continue };
-        match plan::plan_complete_in(&sub, depot, &fly.cfg, Some(&fly.city)) {
+    for (k, depot, sub) in &boxes {
+        let (k, depot) = (*k, *depot);
+        match plan::plan_complete_in(sub, depot, &fly.cfg, Some(&fly.city)) {
             Ok(Ok(f)) => {
                 if let Some(s) = sortie(k, depot, &f) {
                     return Some((s, false));
@@ -969,12 +972,12 @@ fn fly_alone(
     }
     // The full planner, breadth-first fallback included (without its
     // order search where that just failed from the same depot).
-    for &k in &near {
-        let Some((depot, sub)) = boxed(k) else { continue };
+    for (k, depot, sub) in &boxes {
+        let (k, depot) = (*k, *depot);
         let planned = if searched.contains(&k) {
-            plan::plan_fallback(&sub, depot, &fly.cfg)
+            plan::plan_fallback(sub, depot, &fly.cfg)
         } else {
-            plan::plan_unbounded(&sub, depot, &fly.cfg)
+            plan::plan_unbounded(sub, depot, &fly.cfg)
         };
         if let Ok(planned) = planned {
             if let Some(s) = sortie(k, depot, &planned.flight) {
