@@ -118,18 +118,21 @@ pub(super) fn run(a: FleetArgs) -> Result<ExitCode, Error> {
         wall
     );
     eprintln!("wrote {} ({} files)", a.out.display(), outcome.files.len());
+    // One line per sensor: why no sortie reads it and, where the referee's
+    // reach rule does not excuse it, what that means for the plan.
+    const UNPROVEN: &str = "it is not beyond the referee's reach rule (half a sortie from a \
+                            depot), so validate_fleet.py will call this plan incomplete";
+    let unproven = &outcome.report.unproven;
     for (i, reason) in &plan.unreachable {
+        let also = if unproven.contains(i) { format!("; {UNPROVEN}") } else { String::new() };
         eprintln!(
-            "aqmaps: warning: sensor {} cannot be read by any sortie ({reason}); it is shown grey",
+            "aqmaps: warning: sensor {} cannot be read by any sortie ({reason}); it is shown \
+             grey{also}",
             sensors[*i].location
         );
     }
-    for &i in &outcome.report.unproven {
-        eprintln!(
-            "aqmaps: warning: sensor {} is not beyond the referee's reach rule (half a sortie \
-             from a depot), so validate_fleet.py will call this plan incomplete",
-            sensors[i].location
-        );
+    for &i in unproven.iter().filter(|i| !plan.unreachable.iter().any(|(u, _)| u == *i)) {
+        eprintln!("aqmaps: warning: sensor {} is not read; {UNPROVEN}", sensors[i].location);
     }
     let no_reading = outcome.no_reading(&world);
     for &i in &no_reading {

@@ -336,10 +336,10 @@ fn the_example_city_and_a_generated_thousand_are_legal_and_complete() {
 /// (151 in all) is within the referee's reach rule (half a sortie, 75.5
 /// moves, plus the read range): no plan reads it, and none is complete by
 /// the referee. The rest of the day is planned and written all the same,
-/// the sensor listed unreachable with the move count, a warning says the
-/// referee will call the plan incomplete, and the exit code is 4 (a
-/// sensor left out); before, the final check refused the whole day as an
-/// internal error and nothing was written.
+/// the sensor listed unreachable with the move count in one warning that
+/// also says the referee will call the plan incomplete, and the exit code
+/// is 4 (a sensor left out); before, the final check refused the whole day
+/// as an internal error and nothing was written.
 #[test]
 fn a_sensor_one_move_out_of_reach_gives_a_written_partial_plan() {
     use aqmaps::geometry::{Area, Point, Rect};
@@ -367,8 +367,12 @@ fn a_sensor_one_move_out_of_reach_gives_a_written_partial_plan() {
     let out = tmp.path().join("plan");
     let (code, err) = fleet(&path, &out, &[]);
     assert_eq!(code, 4, "{err}");
-    assert!(err.contains("needs at least 151 moves"), "{err}");
-    assert!(err.contains("validate_fleet.py will call this plan incomplete"), "{err}");
+    // One warning for the sensor, saying both why and what the referee
+    // will make of it.
+    let about: Vec<&str> = err.lines().filter(|l| l.contains("one.move.short")).collect();
+    assert_eq!(about.len(), 1, "{err}");
+    assert!(about[0].contains("needs at least 151 moves"), "{err}");
+    assert!(about[0].contains("validate_fleet.py will call this plan incomplete"), "{err}");
     let plan: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("plan.json")).unwrap()).unwrap();
     assert_eq!(plan["unreachable"], serde_json::json!(["one.move.short"]));
