@@ -958,8 +958,7 @@ fn fly_alone(
         near.iter().filter_map(|&k| boxed(k).map(|(depot, sub)| (k, depot, sub))).collect();
     // The order search (as a route is flown), from each depot in turn.
     let mut searched: Vec<usize> = Vec::new();
-    for (k, depot, sub) in &boxes {
-        let (k, depot) = (*k, *depot);
+    for &(k, depot, ref sub) in &boxes {
         match plan::plan_complete_in(sub, depot, &fly.cfg, Some(&fly.city)) {
             Ok(Ok(f)) => {
                 if let Some(s) = sortie(k, depot, &f) {
@@ -972,8 +971,7 @@ fn fly_alone(
     }
     // The full planner, breadth-first fallback included (without its
     // order search where that just failed from the same depot).
-    for (k, depot, sub) in &boxes {
-        let (k, depot) = (*k, *depot);
+    for &(k, depot, ref sub) in &boxes {
         let planned = if searched.contains(&k) {
             plan::plan_fallback(sub, depot, &fly.cfg)
         } else {

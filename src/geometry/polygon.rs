@@ -491,8 +491,17 @@ impl EdgeIndex {
     /// computed by a monotone rounding, so an edge that meets the segment
     /// has the meeting point in its box and in a cell of the walk.
     fn near_segment(&self, a: Point, b: Point) -> impl Iterator<Item = u32> + '_ {
+        self.listed(self.grid.segment_cells(a, b, 0.0))
+    }
+
+    /// The edge ids listed in these cells, given row by row as `(row, first
+    /// column, last column)`.
+    fn listed<'a>(
+        &'a self,
+        rows: impl Iterator<Item = (usize, usize, usize)> + 'a,
+    ) -> impl Iterator<Item = u32> + 'a {
         let nx = self.grid.nx;
-        self.grid.segment_cells(a, b, 0.0).flat_map(move |(j, i0, i1)| {
+        rows.flat_map(move |(j, i0, i1)| {
             let (s, e) = (self.start[j * nx + i0] as usize, self.start[j * nx + i1 + 1] as usize);
             self.cells[s..e].iter().copied()
         })
@@ -501,11 +510,7 @@ impl EdgeIndex {
     /// Edge ids listed in the cells of the box `lo`–`hi` (possibly with
     /// repeats): every edge with a point in the box is among them.
     fn near_box(&self, lo: Point, hi: Point) -> impl Iterator<Item = u32> + '_ {
-        let nx = self.grid.nx;
-        self.grid.box_cells(lo, hi).flat_map(move |(j, i0, i1)| {
-            let (s, e) = (self.start[j * nx + i0] as usize, self.start[j * nx + i1 + 1] as usize);
-            self.cells[s..e].iter().copied()
-        })
+        self.listed(self.grid.box_cells(lo, hi))
     }
 
     /// Edge ids whose y-extent overlaps the row of `y` (every edge that can

@@ -259,10 +259,7 @@ impl Grid {
         let ny = self.near_zones.len() / self.free_nx.max(1);
         let (i, j) = self.cell(p, self.free_cell, self.free_nx, ny)?;
         let list = self.near_zones[j * self.free_nx + i].get_or_init(|| {
-            let c = Point::new(
-                self.area.min_x + (i as f64 + 0.5) * self.free_cell,
-                self.area.min_y + (j as f64 + 0.5) * self.free_cell,
-            );
+            let c = self.centre(i, j, self.free_cell);
             // The index lists every zone with a point within `reach`.
             let zones = world.zones();
             world
@@ -273,6 +270,14 @@ impl Grid {
                 .collect()
         });
         Some(list)
+    }
+
+    /// The centre of cell (`i`, `j`) of the grid of cells of side `size`.
+    fn centre(&self, i: usize, j: usize, size: f64) -> Point {
+        Point::new(
+            self.area.min_x + (i as f64 + 0.5) * size,
+            self.area.min_y + (j as f64 + 0.5) * size,
+        )
     }
 
     /// Might a move from `p` touch the area polygon's boundary?
@@ -318,11 +323,15 @@ pub fn clear_in(
 ) -> bool {
     match kind {
         Kind::Planning => !world.segment_touches_zone(a, b) && clear_of_zones_in(world, area, a, b),
-        Kind::Bound => {
-            let zones = world.zones();
-            !world.zones_near(a, b).into_iter().any(|k| enters_deeply(&zones[k].polygon, a, b))
-        }
+        Kind::Bound => bound_blocker(world, a, b).is_none(),
     }
+}
+
+/// A zone the segment `a → b` provably passes through (the bound rule's
+/// test, [`enters_deeply`]), among those the zone index holds near it.
+fn bound_blocker(world: &World, a: Point, b: Point) -> Option<usize> {
+    let zones = world.zones();
+    world.zones_near(a, b).into_iter().find(|&k| enters_deeply(&zones[k].polygon, a, b))
 }
 
 /// The rest of the planning rule for a segment known to touch no zone: it
@@ -699,12 +708,7 @@ impl Geodesic {
         let Some((i, j)) = g.cell(p, g.vis_cell, g.vis_nx, g.vis_ny) else {
             return clear_in(self.kind, world, self.area.as_deref(), p, self.targets[t]);
         };
-        let centre = || {
-            Point::new(
-                g.area.min_x + (i as f64 + 0.5) * g.vis_cell,
-                g.area.min_y + (j as f64 + 0.5) * g.vis_cell,
-            )
-        };
+        let centre = || g.centre(i, j, g.vis_cell);
         if g.vis.is_empty() {
             let key = (i as u32, j as u32, t as u32);
             if let Some(&seen) = g.sparse.borrow().get(&key) {
@@ -760,10 +764,7 @@ impl Geodesic {
         let k = match cached {
             Some(k) => k,
             None => {
-                let centre = Point::new(
-                    g.area.min_x + (i as f64 + 0.5) * g.via_cell,
-                    g.area.min_y + (j as f64 + 0.5) * g.via_cell,
-                );
+                let centre = g.centre(i, j, g.via_cell);
                 // The corner the centre sees with the shortest way through
                 // it, the earlier entry on a tie. Candidates are taken in
                 // order of that way, lazily: the entries are sorted by `d`,
@@ -810,15 +811,11 @@ impl Geodesic {
                             clear_of_zones_in(world, self.area.as_deref(), centre, v)
                         }
                         Kind::Bound => {
-                            // `clear_in` by the bound rule, saying which
-                            // zone blocks.
-                            let deep = |z: usize| enters_deeply(&zones[z].polygon, centre, v);
-                            if blockers.iter().any(|&z| deep(z)) {
+                            if blockers.iter().any(|&z| enters_deeply(&zones[z].polygon, centre, v))
+                            {
                                 continue;
                             }
-                            if let Some(z) =
-                                world.zones_near(centre, v).into_iter().find(|&z| deep(z))
-                            {
+                            if let Some(z) = bound_blocker(world, centre, v) {
                                 blockers.push(z);
                                 continue;
                             }
