@@ -51,7 +51,8 @@
 //! host with which it cannot fit).
 
 use super::costs::Costs;
-use crate::geometry::Point;
+use crate::geometry::{point_segment_dist, ring_area2, Point};
+use crate::plan::graph::{clear_in, tangent_at, zone_wedges, Kind};
 use crate::world::World;
 
 /// Subgradient iterations.
@@ -237,6 +238,194 @@ pub(crate) fn sortie_floor(world: &World, p: Point) -> usize {
         .unwrap_or(usize::MAX)
 }
 
+/// How close to the move limit a sensor's straight floor from a depot
+/// must come before [`sortie_floor_around`] measures the way round the
+/// zones from it: farther from the limit a detour would have to be long to
+/// matter, and the search's ellipse (below) holds many more corners.
+const AROUND_SPARE: usize = 8;
+
+/// [`sortie_floor`] with the ways round the no-fly zones, where that is
+/// over the move limit from every depot (`None` where some depot's floor
+/// is within it): a depot's straight floor within [`AROUND_SPARE`] moves
+/// of the limit is searched, a lower one settles it. Still a proof: let
+/// `G` be the length of the shortest way from the depot `d` to the sensor
+/// `p` through no zone's interior. Where `p` sees every free point within
+/// the read range `r` of it ([`sees_around`]), any way from `d` to a read
+/// point `q` is at least `G − r` long; where also `d` sees every free point
+/// within the return range `ρ`, the way back is at least `G − r − ρ` (else
+/// only the straight one). The straight floor's argument then holds with
+/// `G` for the distance. `G` is found by A* over the zones' convex corners
+/// (a shortest way bends only at those, along tangents: [`tangent_at`]),
+/// by the bound rule's visibility ([`Kind::Bound`], blocked only by
+/// interiors, so never too long); only corners whose distances to `d` and
+/// `p` add up to at most a cap are searched (a way through any other is
+/// longer than the cap), the cap being a length whose floor is over the
+/// limit. Ignoring the area only shortens ways. On Kotka's blocks from two
+/// depots (README) a sensor 75.1 moves from the nearest depot (straight
+/// floor 149) needs 151 this way: the order search and the fallback
+/// spent 11 s of CPU on it before.
+pub(crate) fn sortie_floor_around(
+    world: &World,
+    corners: &ConvexCorners,
+    p: Point,
+) -> Option<usize> {
+    let limit = world.rules().max_moves();
+    // Nearest depot first: the first within the limit settles it.
+    let mut depots: Vec<Point> = world.depots().iter().map(|d| d.position).collect();
+    depots.sort_by(|a, b| a.dist(p).total_cmp(&b.dist(p)));
+    let mut least = usize::MAX;
+    for d in depots {
+        let floor = depot_floor_around(world, corners, d, p, AROUND_SPARE);
+        if floor <= limit {
+            return None;
+        }
+        least = least.min(floor);
+    }
+    (least != usize::MAX).then_some(least)
+}
+
+/// The zones' convex corners with their wedges ([`zone_wedges`]; a corner
+/// several zones share has one of each), by `x`, for
+/// [`sortie_floor_around`]'s searches: gathered once for a day.
+pub(crate) struct ConvexCorners {
+    pts: Vec<Point>,
+    wedges: Vec<Vec<[Point; 3]>>,
+}
+
+impl ConvexCorners {
+    pub(crate) fn new(world: &World) -> ConvexCorners {
+        let mut all = zone_wedges(world.zones());
+        let bits = |p: Point| (p.x.to_bits(), p.y.to_bits());
+        all.sort_by(|a, b| a[1].x.total_cmp(&b[1].x).then(a[1].y.total_cmp(&b[1].y)));
+        let mut pts: Vec<Point> = Vec::new();
+        let mut wedges: Vec<Vec<[Point; 3]>> = Vec::new();
+        for w in all {
+            if pts.last().is_none_or(|&q| bits(q) != bits(w[1])) {
+                pts.push(w[1]);
+                wedges.push(Vec::new());
+            }
+            wedges.last_mut().expect("pushed").push(w);
+        }
+        ConvexCorners { pts, wedges }
+    }
+
+    /// The corners (indices) `c` with `|a − c| + |c − b| ≤ cap`.
+    fn within(&self, a: Point, b: Point, cap: f64) -> impl Iterator<Item = usize> + '_ {
+        // Such a corner is at most (cap − |a.x − b.x|)/2 beyond the ends in x.
+        let m = (cap - (a.x - b.x).abs()) / 2.0;
+        let lo = self.pts.partition_point(|p| p.x < a.x.min(b.x) - m);
+        let hi = self.pts.partition_point(|p| p.x <= a.x.max(b.x) + m);
+        (lo..hi).filter(move |&i| a.dist(self.pts[i]) + self.pts[i].dist(b) <= cap)
+    }
+}
+
+/// [`sortie_floor_around`] from the depot at `d`, searching where the
+/// straight floor is within `spare` moves of the limit.
+fn depot_floor_around(
+    world: &World,
+    corners: &ConvexCorners,
+    d: Point,
+    p: Point,
+    spare: usize,
+) -> usize {
+    let rules = world.rules();
+    let (l, r, rho, limit) =
+        (rules.move_length(), rules.read_range(), rules.return_range(), rules.max_moves());
+    let out = |len: f64| moves_beyond(len - r, l).max(1);
+    let back = |len: f64| moves_beyond(len - r - rho, l);
+    let dist = d.dist(p);
+    let straight = out(dist) + back(dist);
+    if straight > limit || straight.saturating_add(spare) < limit || !sees_around(world, p, r) {
+        return straight;
+    }
+    // Where the landing sees the depot (see above), the way back is at
+    // least the way out less `ρ`, else only the straight way. A way out
+    // longer than `cap` then gives a floor over the limit.
+    let homed = sees_around(world, d, rho);
+    let cap = if homed {
+        (limit as f64 + 2e-6) * l / 2.0 + r + rho / 2.0
+    } else {
+        (limit.saturating_sub(back(dist)) as f64 + 2e-6) * l + r
+    };
+    let around = shortest_around(world, corners, d, p, cap);
+    let home = if homed { around } else { dist };
+    out(around) + back(home)
+}
+
+/// Does `c` see every point within `rad` of it that is in no zone's
+/// interior? Certain when `c` is in no closed zone and it lies strictly
+/// on the free side of every zone edge within `rad`: a segment from `c`
+/// through a zone to a free point leaves the zone through an edge (or a
+/// corner of two) within `rad` with `c` on its zone side (at a corner, on
+/// the zone side of one of the two).
+fn sees_around(world: &World, c: Point, rad: f64) -> bool {
+    let zones = world.zones();
+    world.zones_along(c, c, rad).into_iter().all(|k| {
+        let z = &zones[k].polygon;
+        !z.contains_closed(c)
+            && z.rings().iter().enumerate().all(|(h, ring)| {
+                // The zone is inside the outer ring and outside the holes.
+                let turn = ring_area2(ring).signum() * if h == 0 { 1.0 } else { -1.0 };
+                let n = ring.len();
+                (0..n).all(|i| {
+                    let (a, b) = (ring[i], ring[(i + 1) % n]);
+                    let zone_side = turn * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
+                    point_segment_dist(c, a, b) > rad || zone_side < 0.0
+                })
+            })
+    })
+}
+
+/// The length of the shortest way from `a` to `b` through no zone's
+/// interior, or `cap` where every way is longer (see
+/// [`sortie_floor_around`]).
+fn shortest_around(world: &World, corners: &ConvexCorners, a: Point, b: Point, cap: f64) -> f64 {
+    use std::cmp::Reverse;
+    if clear_in(Kind::Bound, world, None, a, b) {
+        return a.dist(b).min(cap);
+    }
+    let (mut pts, mut of): (Vec<Point>, Vec<&[[Point; 3]]>) =
+        corners.within(a, b, cap).map(|i| (corners.pts[i], &corners.wedges[i][..])).unzip();
+    // Nodes: the corners, then `a`, then `b` (no wedges: any line).
+    let (na, nb) = (pts.len(), pts.len() + 1);
+    pts.extend([a, b]);
+    of.extend([&[][..], &[][..]]);
+    let tangent = |i: usize, to: Point| of[i].is_empty() || of[i].iter().any(|w| tangent_at(w, to));
+    // Non-negative floats order as their bits.
+    let key = |x: f64| Reverse(x.to_bits());
+    let mut g = vec![f64::INFINITY; pts.len()];
+    let mut done = vec![false; pts.len()];
+    let mut heap = std::collections::BinaryHeap::new();
+    g[na] = 0.0;
+    heap.push((key(a.dist(b)), na));
+    while let Some((_, u)) = heap.pop() {
+        if done[u] {
+            continue;
+        }
+        if u == nb {
+            return g[nb].min(cap);
+        }
+        done[u] = true;
+        let pu = pts[u];
+        for v in 0..pts.len() {
+            let pv = pts[v];
+            let through = g[u] + pu.dist(pv);
+            if done[v]
+                || through >= g[v]
+                || through + pv.dist(b) > cap
+                || !tangent(u, pv)
+                || !tangent(v, pu)
+                || !clear_in(Kind::Bound, world, None, pu, pv)
+            {
+                continue;
+            }
+            g[v] = through;
+            heap.push((key(through + pv.dist(b)), v));
+        }
+    }
+    cap
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -393,5 +582,143 @@ mod tests {
         let w = world(&[(0.013, 0.01), (0.007, 0.01)], &[(0.01, 0.01)]);
         let (d, a, b) = (Point::new(0.01, 0.01), w.sensors()[0].position, w.sensors()[1].position);
         assert_eq!((pair_floor(&w, d, a, b), pair_floor(&w, d, b, a)), (38, 38));
+    }
+
+    fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<Point> {
+        vec![Point::new(x0, y0), Point::new(x1, y0), Point::new(x1, y1), Point::new(x0, y1)]
+    }
+
+    /// A world of campus rules on 0.03 × 0.02 with these zones (outer rings).
+    fn walled(zones: &[Vec<Point>], sensors: &[(f64, f64)], depots: &[(f64, f64)]) -> World {
+        World::build(WorldParts {
+            sensors: Sensor::at(sensors),
+            zones: zones
+                .iter()
+                .enumerate()
+                .map(|(k, ring)| crate::world::NoFlyZone {
+                    name: format!("z{k}"),
+                    polygon: crate::geometry::Polygon::new(ring).unwrap(),
+                })
+                .collect(),
+            area: crate::geometry::Area::rect(Rect {
+                min_x: 0.0,
+                min_y: 0.0,
+                max_x: 0.03,
+                max_y: 0.02,
+            }),
+            rules: Rules::campus(),
+            depots: depots
+                .iter()
+                .enumerate()
+                .map(|(i, &(x, y))| Depot { name: format!("d{i}"), position: Point::new(x, y) })
+                .collect(),
+            name: None,
+            date: None,
+        })
+        .unwrap()
+    }
+
+    /// A sensor 0.0222 from its depot (straight floor 74 + 73 = 147) behind
+    /// a wall across the line: round the wall's ends the way is longer than
+    /// 75.67 moves each way, so no sortie of 150 reads it, and the plan
+    /// says so without flying. Nearer, behind a shorter wall, the floor
+    /// counts the detour, and the sortie that reads the sensor flies at
+    /// least that.
+    #[test]
+    fn a_wall_between_depot_and_sensor_counts_in_the_floor_and_proves_it_out_of_reach() {
+        let depot = [(0.002, 0.01)];
+        let sensor = [(0.0242, 0.01)];
+        let long = walled(&[rect(0.0131, 0.006, 0.0133, 0.014)], &sensor, &depot);
+        let p = long.sensors()[0].position;
+        assert_eq!(sortie_floor(&long, p), 147);
+        let around = sortie_floor_around(&long, &ConvexCorners::new(&long), p);
+        assert!(around.is_some_and(|n| n > 150), "{around:?}");
+        let cfg = crate::fleet::FleetConfig { seed: 1, effort: crate::plan::Effort::Default };
+        let plan = crate::fleet::plan_fleet(&long, &cfg, &|_, _| {}).unwrap();
+        assert!(plan.sorties.is_empty());
+        assert_eq!(plan.unreachable.len(), 1);
+        assert!(plan.unreachable[0].1.starts_with("every way round the no-fly zones"));
+
+        // A sensor 0.0212 away (70 + 69 moves straight) behind a wall of
+        // 0.002 each side of the line: round it 0.021578, so 72 + 71.
+        let sensor = [(0.0232, 0.01)];
+        let short = walled(&[rect(0.0125, 0.008, 0.0127, 0.012)], &sensor, &depot);
+        let (d, p) = (short.depots()[0].position, short.sensors()[0].position);
+        let corners = ConvexCorners::new(&short);
+        assert_eq!(sortie_floor(&short, p), 139);
+        assert_eq!(depot_floor_around(&short, &corners, d, p, 20), 143);
+        // Not searched this far from the limit, and within it anyway.
+        assert_eq!(depot_floor_around(&short, &corners, d, p, AROUND_SPARE), 139);
+        assert_eq!(sortie_floor_around(&short, &corners, p), None);
+        let plan = crate::fleet::plan_fleet(&short, &cfg, &|_, _| {}).unwrap();
+        assert_eq!(plan.sorties.len(), 1);
+        assert!(plan.sorties[0].flight.moves().len() >= 143);
+    }
+
+    /// The search's shortest ways agree with the single-flight planner's
+    /// exact bound distances (all pairs of exact corners on a small world)
+    /// between random free points, round blocks, a U and a wall.
+    #[test]
+    fn the_way_round_the_zones_is_the_bound_graphs_shortest_way() {
+        use crate::plan::graph::Geodesic;
+        let zones = vec![
+            rect(0.004, 0.004, 0.008, 0.009),
+            rect(0.012, 0.002, 0.0125, 0.016),
+            // A U open to the west.
+            vec![
+                Point::new(0.017, 0.008),
+                Point::new(0.024, 0.008),
+                Point::new(0.024, 0.016),
+                Point::new(0.017, 0.016),
+                Point::new(0.017, 0.015),
+                Point::new(0.023, 0.015),
+                Point::new(0.023, 0.009),
+                Point::new(0.017, 0.009),
+            ],
+        ];
+        let w = walled(&zones, &[(0.001, 0.001)], &[(0.001, 0.002)]);
+        let corners = ConvexCorners::new(&w);
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut checked = 0;
+        let mut longer = 0;
+        while checked < 60 {
+            let a = Point::new(rng.gen_range(0.0..0.03), rng.gen_range(0.0..0.02));
+            let b = Point::new(rng.gen_range(0.0..0.03), rng.gen_range(0.0..0.02));
+            if !w.position_is_free(a) || !w.position_is_free(b) {
+                continue;
+            }
+            let exact = Geodesic::new(Kind::Bound, &w, &[a, b]).between(0, 1);
+            let ours = shortest_around(&w, &corners, a, b, 1.0);
+            assert!((ours - exact).abs() < 1e-9, "{a:?} {b:?}: {ours} against {exact}");
+            // Capped below the way: the cap.
+            assert_eq!(shortest_around(&w, &corners, a, b, 0.999 * exact), 0.999 * exact);
+            checked += 1;
+            longer += usize::from(exact > a.dist(b) + 1e-9);
+        }
+        assert!(longer > 10, "only {longer} ways bent");
+    }
+
+    /// Inside a U's mouth a point sees its whole neighbourhood until the
+    /// neighbourhood reaches past the U's far wall.
+    #[test]
+    fn a_point_sees_around_it_unless_a_zone_can_hide_a_free_spot() {
+        let u = vec![
+            Point::new(0.010, 0.008),
+            Point::new(0.014, 0.008),
+            Point::new(0.014, 0.012),
+            Point::new(0.010, 0.012),
+            Point::new(0.010, 0.0115),
+            Point::new(0.0135, 0.0115),
+            Point::new(0.0135, 0.0085),
+            Point::new(0.010, 0.0085),
+        ];
+        let w = walled(&[u], &[(0.001, 0.001)], &[(0.001, 0.002)]);
+        let c = Point::new(0.012, 0.010);
+        // The inner walls are 0.0015 away, the outer ones 0.002.
+        assert!(sees_around(&w, c, 0.0019));
+        assert!(!sees_around(&w, c, 0.0021));
+        // Inside the zone: nothing.
+        assert!(!sees_around(&w, Point::new(0.0138, 0.010), 0.0001));
     }
 }

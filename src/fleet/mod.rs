@@ -5,9 +5,10 @@
 //!
 //! The pipeline, all pure computation (no I/O, no clocks that change
 //! results, randomness only from the seed):
-//! 1. sensors that no legal sortie can read, provably (inside a zone,
-//!    outside the area, beyond half a sortie from every depot), are set
-//!    aside as unreachable;
+//! 1. `reach`: sensors that no legal sortie can read, provably (inside a
+//!    zone, outside the area, beyond half a sortie from every depot, or
+//!    needing more moves than the limit, straight or round the zones), are
+//!    set aside as unreachable;
 //! 2. `costs`: obstacle-aware move estimates on candidate pairs (a local
 //!    visibility graph of the zones' `corners`, nearest neighbours on a
 //!    grid, on-demand pairs cached);
@@ -45,6 +46,7 @@ pub mod bound;
 pub mod corners;
 pub mod costs;
 pub mod grid;
+mod reach;
 pub mod routes;
 mod sortie;
 mod splice;
@@ -58,7 +60,9 @@ use crate::geometry::{Point, Rect};
 use crate::plan::graph::CityGraphs;
 use crate::plan::{self, Effort, PlanConfig};
 use crate::world::World;
+
 use costs::Costs;
+pub use reach::provably_unreachable;
 use routes::{Route, Solver};
 use sortie::{clip_box, estimate_along, predict_with};
 pub use sortie::{FleetStats, Sortie};
@@ -173,68 +177,6 @@ pub enum FleetError {
     /// A planned step was refused by the flight model (a bug).
     #[error("internal error: a planned sortie step was refused: {0}")]
     Internal(String),
-}
-
-/// The referee's proof that a sensor cannot be read, if it has one: inside
-/// or on a zone, not strictly inside the area, or at least half a full
-/// sortie (with the referee's tolerances) plus the read range from every
-/// depot.
-pub fn provably_unreachable(world: &World, i: usize) -> Option<String> {
-    let p = world.sensors()[i].position;
-    if let Some(k) =
-        world.zones_near(p, p).into_iter().find(|&k| world.zones()[k].polygon.contains_closed(p))
-    {
-        return Some(format!("it is inside the no-fly zone {}", world.zones()[k].name));
-    }
-    if !world.area().contains_strictly(p) {
-        return Some("it is not strictly inside the area".into());
-    }
-    beyond_reach(world, p)
-}
-
-/// The referee's reach test: at least half a full sortie (with its
-/// tolerances) plus the read range from every depot.
-fn beyond_reach(world: &World, p: Point) -> Option<String> {
-    let r = world.rules();
-    // validate_fleet.py's bound: moves may be longer by the endpoint and
-    // continuity tolerances (1e-9 scaled, and 1e-12).
-    let tol = 1e-9 * r.move_length() / crate::world::MOVE_LENGTH;
-    let step = r.move_length() + 2.0 * tol + 2.0 * 1e-12;
-    let bound = (r.max_moves() as f64 * step + r.return_range()) / 2.0 + r.read_range();
-    // A hair of margin keeps float rounding on the referee's side.
-    let far = world.depots().iter().all(|d| d.position.dist(p) > bound * (1.0 + 1e-9));
-    far.then(|| format!("it is farther than {bound:.9} from every depot"))
-}
-
-/// Why the planner does not even try sensor `i`: its whole read disk is
-/// outside the area or inside one zone, or it is beyond the referee's
-/// reach bound from every depot. A sensor just inside a building's wall or
-/// just outside the area is tried (it may be readable from outside); if no
-/// sortie reads it, the referee's proof ([`provably_unreachable`]) still
-/// covers it.
-fn hopeless(world: &World, i: usize) -> Option<String> {
-    let p = world.sensors()[i].position;
-    let r = world.rules().read_range();
-    if world.area().distance_outside(p) > r {
-        return Some("it is outside the area, beyond read range of it".into());
-    }
-    let zones = world.zones();
-    if let Some(k) = world.zones_near(p, p).into_iter().find(|&k| {
-        let z = &zones[k].polygon;
-        z.contains_closed(p)
-            && z.edges().all(|(a, b)| crate::geometry::point_segment_dist(p, a, b) > r)
-    }) {
-        return Some(format!("it is deep inside the no-fly zone {}", zones[k].name));
-    }
-    beyond_reach(world, p).or_else(|| {
-        let (need, limit) = (bound::sortie_floor(world, p), world.rules().max_moves());
-        (need > limit).then(|| {
-            format!(
-                "a sortie from the nearest depot needs at least {need} moves to read it and \
-                 land again, more than the limit of {limit}"
-            )
-        })
-    })
 }
 
 /// At most this many rounds of [`settle`].
@@ -574,14 +516,7 @@ fn plan_with_knobs(
     let limit = world.rules().max_moves();
     let n = world.sensors().len();
     let mut stats = FleetStats::default();
-    let mut unreachable: Vec<(usize, String)> = Vec::new();
-    let mut candidates: Vec<usize> = Vec::new();
-    for i in 0..n {
-        match hopeless(world, i) {
-            Some(reason) => unreachable.push((i, reason)),
-            None => candidates.push(i),
-        }
-    }
+    let (mut unreachable, candidates) = reach::set_aside(world);
 
     let t = Instant::now();
     let costs = Costs::new(world);
@@ -775,11 +710,15 @@ const ABSORB_BATCH: usize = 2;
 
 /// A host is not offered a single where the cost model, scaled by the
 /// host's own flight ([`sortie::predict_with`]), puts the flight of both
-/// more than this share over the move limit. On the Kotka world with its
-/// depots on one side and on Helsinki 200 (README) every offer predicted
-/// over 1.05 times the limit flew over it (151 to 200 moves, or not at
-/// all), and the one that fitted was predicted at 149.2 and flew 148.
-const OFFER_SLACK: f64 = 1.05;
+/// more than this share over the move limit. Such predictions are close:
+/// on the eleven worlds of the README's sweep the offers that flew at all
+/// flew from 2.8 moves under to 1 move over their predictions (Kotka 300
+/// from two depots: 156 for 155.0, 155 for 156.1, 154 for 156.8; Helsinki
+/// 300: 127 for 127.4; an earlier day: 148 for 149.2), and none predicted
+/// over 150 fitted. 1.025 leaves 3.75 moves for a miss at 150; at 1.05
+/// that Kotka day flew five offers predicted at 155 to 157, none of which
+/// could fit, about 20 s of its day.
+const OFFER_SLACK: f64 = 1.025;
 
 /// Gives the sensor of every single-sensor sortie to another sortie where
 /// one flight of both fits and is no longer than the two flights apart.
