@@ -385,6 +385,60 @@ fn a_sensor_one_move_out_of_reach_gives_a_written_partial_plan() {
     }
 }
 
+/// A sensor 74 + 73 moves from its depot in a straight line, behind a
+/// wall whose ends are more than half a sortie away round it: the planner
+/// proves it out of reach before any flight and says why in one warning
+/// (the referee, which measures straight lines, will call the plan
+/// incomplete), and the rest is planned, written and legal.
+#[test]
+fn a_sensor_behind_a_wall_too_long_to_fly_round_is_set_aside_with_the_reason() {
+    use aqmaps::geometry::{Area, Point, Polygon, Rect};
+    use aqmaps::world::{Depot, NoFlyZone, Reading, Rules, Sensor, WorldParts};
+    let sensor = |location: &str, x: f64, y: f64| Sensor {
+        location: location.into(),
+        position: Point::new(x, y),
+        battery: 50.0,
+        reading: Reading::Value(30.0),
+    };
+    let (x0, x1, y0, y1) = (0.0131, 0.0133, 0.006, 0.014);
+    let wall = Polygon::new(&[
+        Point::new(x0, y0),
+        Point::new(x1, y0),
+        Point::new(x1, y1),
+        Point::new(x0, y1),
+    ])
+    .unwrap();
+    let world = World::build(WorldParts {
+        sensors: vec![sensor("near.by.one", 0.003, 0.01), sensor("behind.the.wall", 0.0242, 0.01)],
+        zones: vec![NoFlyZone { name: "wall".into(), polygon: wall }],
+        area: Area::rect(Rect { min_x: 0.0, min_y: 0.0, max_x: 0.03, max_y: 0.02 }),
+        rules: Rules::campus(),
+        depots: vec![Depot { name: "base".into(), position: Point::new(0.002, 0.01) }],
+        name: None,
+        date: None,
+    })
+    .unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let path = world_file(tmp.path(), "wall.geojson", &world);
+    let out = tmp.path().join("plan");
+    let (code, err) = fleet(&path, &out, &[]);
+    assert_eq!(code, 4, "{err}");
+    let about: Vec<&str> = err.lines().filter(|l| l.contains("behind.the.wall")).collect();
+    assert_eq!(about.len(), 1, "{err}");
+    assert!(about[0].contains("every way round the no-fly zones"), "{err}");
+    assert!(about[0].contains("needs at least 151 moves"), "{err}");
+    assert!(about[0].contains("validate_fleet.py will call this plan incomplete"), "{err}");
+    let plan: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["unreachable"], serde_json::json!(["behind.the.wall"]));
+    assert_eq!(plan["sensors_read"].as_u64(), Some(1));
+    let r = ours(&world, &out);
+    assert!(r.legal() && !r.complete());
+    if let Some((legal, complete, _)) = referee(&path, &out) {
+        assert!(legal && !complete, "the referee agrees: legal, and incomplete");
+    }
+}
+
 fn cases() -> u32 {
     std::env::var("AQMAPS_PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(12)
 }
