@@ -50,9 +50,10 @@
 //! `pair_floor` for two from a given depot (a single is not offered to a
 //! host with which it cannot fit).
 
+use super::corners::ConvexCorners;
 use super::costs::Costs;
 use crate::geometry::{point_segment_dist, ring_area2, Point};
-use crate::plan::graph::{clear_in, tangent_at, zone_wedges, Kind};
+use crate::plan::graph::{clear_in, Kind};
 use crate::world::World;
 
 /// Subgradient iterations.
@@ -284,41 +285,6 @@ pub(crate) fn sortie_floor_around(
     (least != usize::MAX).then_some(least)
 }
 
-/// The zones' convex corners with their wedges ([`zone_wedges`]; a corner
-/// several zones share has one of each), by `x`, for
-/// [`sortie_floor_around`]'s searches: gathered once for a day.
-pub(crate) struct ConvexCorners {
-    pts: Vec<Point>,
-    wedges: Vec<Vec<[Point; 3]>>,
-}
-
-impl ConvexCorners {
-    pub(crate) fn new(world: &World) -> ConvexCorners {
-        let mut all = zone_wedges(world.zones());
-        let bits = |p: Point| (p.x.to_bits(), p.y.to_bits());
-        all.sort_by(|a, b| a[1].x.total_cmp(&b[1].x).then(a[1].y.total_cmp(&b[1].y)));
-        let mut pts: Vec<Point> = Vec::new();
-        let mut wedges: Vec<Vec<[Point; 3]>> = Vec::new();
-        for w in all {
-            if pts.last().is_none_or(|&q| bits(q) != bits(w[1])) {
-                pts.push(w[1]);
-                wedges.push(Vec::new());
-            }
-            wedges.last_mut().expect("pushed").push(w);
-        }
-        ConvexCorners { pts, wedges }
-    }
-
-    /// The corners (indices) `c` with `|a − c| + |c − b| ≤ cap`.
-    fn within(&self, a: Point, b: Point, cap: f64) -> impl Iterator<Item = usize> + '_ {
-        // Such a corner is at most (cap − |a.x − b.x|)/2 beyond the ends in x.
-        let m = (cap - (a.x - b.x).abs()) / 2.0;
-        let lo = self.pts.partition_point(|p| p.x < a.x.min(b.x) - m);
-        let hi = self.pts.partition_point(|p| p.x <= a.x.max(b.x) + m);
-        (lo..hi).filter(move |&i| a.dist(self.pts[i]) + self.pts[i].dist(b) <= cap)
-    }
-}
-
 /// [`sortie_floor_around`] from the depot at `d`, searching where the
 /// straight floor is within `spare` moves of the limit.
 fn depot_floor_around(
@@ -384,13 +350,13 @@ fn shortest_around(world: &World, corners: &ConvexCorners, a: Point, b: Point, c
     if clear_in(Kind::Bound, world, None, a, b) {
         return a.dist(b).min(cap);
     }
-    let (mut pts, mut of): (Vec<Point>, Vec<&[[Point; 3]]>) =
-        corners.within(a, b, cap).map(|i| (corners.pts[i], &corners.wedges[i][..])).unzip();
-    // Nodes: the corners, then `a`, then `b` (no wedges: any line).
+    // Nodes: the corners, then `a`, then `b` (any line at those).
+    let mut of: Vec<Option<usize>> = corners.within(a, b, cap).map(Some).collect();
+    let mut pts: Vec<Point> = of.iter().flatten().map(|&i| corners.point(i)).collect();
     let (na, nb) = (pts.len(), pts.len() + 1);
     pts.extend([a, b]);
-    of.extend([&[][..], &[][..]]);
-    let tangent = |i: usize, to: Point| of[i].is_empty() || of[i].iter().any(|w| tangent_at(w, to));
+    of.extend([None, None]);
+    let tangent = |i: usize, to: Point| of[i].is_none_or(|c| corners.tangent(c, to));
     // Non-negative floats order as their bits.
     let key = |x: f64| Reverse(x.to_bits());
     let mut g = vec![f64::INFINITY; pts.len()];
@@ -433,13 +399,31 @@ mod tests {
     use crate::world::{Depot, Rules, Sensor, WorldParts};
 
     fn world(sensors: &[(f64, f64)], depots: &[(f64, f64)]) -> World {
+        built(&[], 0.02, sensors, depots)
+    }
+
+    /// A world of campus rules on `width` × 0.02 with these zones (outer
+    /// rings).
+    fn built(
+        zones: &[Vec<Point>],
+        width: f64,
+        sensors: &[(f64, f64)],
+        depots: &[(f64, f64)],
+    ) -> World {
         World::build(WorldParts {
             sensors: Sensor::at(sensors),
-            zones: vec![],
+            zones: zones
+                .iter()
+                .enumerate()
+                .map(|(k, ring)| crate::world::NoFlyZone {
+                    name: format!("z{k}"),
+                    polygon: crate::geometry::Polygon::new(ring).unwrap(),
+                })
+                .collect(),
             area: crate::geometry::Area::rect(Rect {
                 min_x: 0.0,
                 min_y: 0.0,
-                max_x: 0.02,
+                max_x: width,
                 max_y: 0.02,
             }),
             rules: Rules::campus(),
@@ -588,34 +572,9 @@ mod tests {
         vec![Point::new(x0, y0), Point::new(x1, y0), Point::new(x1, y1), Point::new(x0, y1)]
     }
 
-    /// A world of campus rules on 0.03 × 0.02 with these zones (outer rings).
+    /// A world of campus rules on 0.03 × 0.02 with these zones.
     fn walled(zones: &[Vec<Point>], sensors: &[(f64, f64)], depots: &[(f64, f64)]) -> World {
-        World::build(WorldParts {
-            sensors: Sensor::at(sensors),
-            zones: zones
-                .iter()
-                .enumerate()
-                .map(|(k, ring)| crate::world::NoFlyZone {
-                    name: format!("z{k}"),
-                    polygon: crate::geometry::Polygon::new(ring).unwrap(),
-                })
-                .collect(),
-            area: crate::geometry::Area::rect(Rect {
-                min_x: 0.0,
-                min_y: 0.0,
-                max_x: 0.03,
-                max_y: 0.02,
-            }),
-            rules: Rules::campus(),
-            depots: depots
-                .iter()
-                .enumerate()
-                .map(|(i, &(x, y))| Depot { name: format!("d{i}"), position: Point::new(x, y) })
-                .collect(),
-            name: None,
-            date: None,
-        })
-        .unwrap()
+        built(zones, 0.03, sensors, depots)
     }
 
     /// A sensor 0.0222 from its depot (straight floor 74 + 73 = 147) behind

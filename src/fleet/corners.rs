@@ -99,28 +99,62 @@ impl PartialOrd for Open {
 /// pairs tangent at both ends ([`tangent_at`]) are tested: the others are
 /// on no shortest way, and they are most pairs.
 pub fn bound_graph(world: &World) -> CornerGraph<'static> {
-    let mut wedges = zone_wedges(world.zones());
-    let bits = |p: Point| (p.x.to_bits(), p.y.to_bits());
-    wedges.sort_by(|a, b| a[1].x.total_cmp(&b[1].x).then(a[1].y.total_cmp(&b[1].y)));
-    // A corner that several zones share has a wedge of each.
-    let mut pts: Vec<Point> = wedges.iter().map(|w| w[1]).collect();
-    pts.dedup_by(|a, b| bits(*a) == bits(*b));
-    let mut of: Vec<Vec<[Point; 3]>> = vec![Vec::new(); pts.len()];
-    let mut k = 0;
-    for w in &wedges {
-        if bits(w[1]) != bits(pts[k]) {
-            k += 1;
-        }
-        of[k].push(*w);
-    }
-    let tangent = |i: usize, to: Point| of[i].iter().any(|w| tangent_at(w, to));
+    let corners = ConvexCorners::new(world);
+    let pts = &corners.pts;
     let radius = RADIUS_MOVES * world.rules().move_length();
-    let grid = PointGrid::new(&pts);
-    let adj = adjacency(&pts, &grid, radius, |i, j| {
+    let grid = PointGrid::new(pts);
+    let adj = adjacency(pts, &grid, radius, |i, j| {
         let (p, q) = (pts[i], pts[j]);
-        tangent(i, q) && tangent(j, p) && clear_in(Kind::Bound, world, None, p, q)
+        corners.tangent(i, q) && corners.tangent(j, p) && clear_in(Kind::Bound, world, None, p, q)
     });
-    CornerGraph::owned(&pts, adj, RADIUS_MOVES)
+    CornerGraph::owned(pts, adj, RADIUS_MOVES)
+}
+
+/// The zones' convex corners, each once, with its wedges ([`zone_wedges`];
+/// a corner several zones share has one of each), by `x` then `y`: the
+/// corners of [`bound_graph`] and of the fleet's round-the-zones floor
+/// (`fleet::bound::sortie_floor_around`).
+pub(crate) struct ConvexCorners {
+    pts: Vec<Point>,
+    wedges: Vec<Vec<[Point; 3]>>,
+}
+
+impl ConvexCorners {
+    pub(crate) fn new(world: &World) -> ConvexCorners {
+        let mut all = zone_wedges(world.zones());
+        let bits = |p: Point| (p.x.to_bits(), p.y.to_bits());
+        all.sort_by(|a, b| a[1].x.total_cmp(&b[1].x).then(a[1].y.total_cmp(&b[1].y)));
+        let mut pts: Vec<Point> = Vec::new();
+        let mut wedges: Vec<Vec<[Point; 3]>> = Vec::new();
+        for w in all {
+            if pts.last().is_none_or(|&q| bits(q) != bits(w[1])) {
+                pts.push(w[1]);
+                wedges.push(Vec::new());
+            }
+            wedges.last_mut().expect("pushed").push(w);
+        }
+        ConvexCorners { pts, wedges }
+    }
+
+    /// Corner `i`.
+    pub(crate) fn point(&self, i: usize) -> Point {
+        self.pts[i]
+    }
+
+    /// Can a shortest way bend at corner `i` along the line to `to`
+    /// ([`tangent_at`] at one of its wedges)?
+    pub(crate) fn tangent(&self, i: usize, to: Point) -> bool {
+        self.wedges[i].iter().any(|w| tangent_at(w, to))
+    }
+
+    /// The corners (indices) `c` with `|a − c| + |c − b| ≤ cap`.
+    pub(crate) fn within(&self, a: Point, b: Point, cap: f64) -> impl Iterator<Item = usize> + '_ {
+        // Such a corner is at most (cap − |a.x − b.x|)/2 beyond the ends in x.
+        let m = (cap - (a.x - b.x).abs()) / 2.0;
+        let lo = self.pts.partition_point(|p| p.x < a.x.min(b.x) - m);
+        let hi = self.pts.partition_point(|p| p.x <= a.x.max(b.x) + m);
+        (lo..hi).filter(move |&i| a.dist(self.pts[i]) + self.pts[i].dist(b) <= cap)
+    }
 }
 
 /// For each of `pts` (indexed by `grid`), the others within `radius` that

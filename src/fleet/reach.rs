@@ -8,6 +8,7 @@
 use rayon::prelude::*;
 
 use super::bound;
+use super::corners::ConvexCorners;
 use crate::geometry::Point;
 use crate::world::World;
 
@@ -71,7 +72,7 @@ fn beyond_reach(world: &World, p: Point) -> Option<String> {
 fn hopeless(
     world: &World,
     i: usize,
-    corners: &std::sync::OnceLock<bound::ConvexCorners>,
+    corners: &std::sync::OnceLock<ConvexCorners>,
 ) -> Option<String> {
     let p = world.sensors()[i].position;
     let r = world.rules().read_range();
@@ -98,7 +99,7 @@ fn hopeless(
             })
         })
         .or_else(|| {
-            let corners = corners.get_or_init(|| bound::ConvexCorners::new(world));
+            let corners = corners.get_or_init(|| ConvexCorners::new(world));
             bound::sortie_floor_around(world, corners, p).map(|need| {
                 format!(
                     "every way round the no-fly zones from a depot to it and back needs at least \

@@ -332,6 +332,46 @@ fn the_example_city_and_a_generated_thousand_are_legal_and_complete() {
     assert_good_plan(&world, &path, &out);
 }
 
+/// A sensor reading 30 with half its battery.
+fn sensor_at(location: &str, x: f64, y: f64) -> aqmaps::world::Sensor {
+    aqmaps::world::Sensor {
+        location: location.into(),
+        position: aqmaps::geometry::Point::new(x, y),
+        battery: 50.0,
+        reading: aqmaps::world::Reading::Value(30.0),
+    }
+}
+
+/// Plans `world` with the command line, where no sortie can read the
+/// sensor `left_out` and no other sensor is left out: exit 4, one warning
+/// line for that sensor giving `why` and saying the referee will call the
+/// plan incomplete, and the rest written (`plan.json` lists the sensor),
+/// legal and incomplete by our checker and by the referee. Returns our
+/// checker's report.
+fn assert_written_without(world: &World, left_out: &str, why: &str) -> aqmaps::check::PlanReport {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = world_file(tmp.path(), "world.geojson", world);
+    let out = tmp.path().join("plan");
+    let (code, err) = fleet(&path, &out, &[]);
+    assert_eq!(code, 4, "{err}");
+    // One warning for the sensor, saying both why and what the referee
+    // will make of it.
+    let about: Vec<&str> = err.lines().filter(|l| l.contains(left_out)).collect();
+    assert_eq!(about.len(), 1, "{err}");
+    assert!(about[0].contains(why), "{err}");
+    assert!(about[0].contains("validate_fleet.py will call this plan incomplete"), "{err}");
+    let plan: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["unreachable"], serde_json::json!([left_out]));
+    assert_eq!(plan["sensors_read"].as_u64(), Some(world.sensors().len() as u64 - 1));
+    let r = ours(world, &out);
+    assert!(r.legal() && !r.complete());
+    if let Some((legal, complete, _)) = referee(&path, &out) {
+        assert!(legal && !complete, "the referee agrees: legal, and incomplete");
+    }
+    r
+}
+
 /// A sensor 76 moves out to read range and 75 back from the only depot
 /// (151 in all) is within the referee's reach rule (half a sortie, 75.5
 /// moves, plus the read range): no plan reads it, and none is complete by
@@ -343,17 +383,14 @@ fn the_example_city_and_a_generated_thousand_are_legal_and_complete() {
 #[test]
 fn a_sensor_one_move_out_of_reach_gives_a_written_partial_plan() {
     use aqmaps::geometry::{Area, Point, Rect};
-    use aqmaps::world::{Depot, Reading, Rules, Sensor, WorldParts};
-    let sensor = |location: &str, x: f64, y: f64| Sensor {
-        location: location.into(),
-        position: Point::new(x, y),
-        battery: 50.0,
-        reading: Reading::Value(30.0),
-    };
+    use aqmaps::world::{Depot, Rules, WorldParts};
     let world = World::build(WorldParts {
         // 0.0228 from the depot: (0.0228 - 0.0002) / 0.0003 = 75.3 moves out
         // and (0.0228 - 0.0005) / 0.0003 = 74.3 back, so 76 + 75.
-        sensors: vec![sensor("near.by.one", 0.003, 0.002), sensor("one.move.short", 0.0248, 0.002)],
+        sensors: vec![
+            sensor_at("near.by.one", 0.003, 0.002),
+            sensor_at("one.move.short", 0.0248, 0.002),
+        ],
         zones: vec![],
         area: Area::rect(Rect { min_x: 0.0, min_y: 0.0, max_x: 0.03, max_y: 0.004 }),
         rules: Rules::campus(),
@@ -362,27 +399,8 @@ fn a_sensor_one_move_out_of_reach_gives_a_written_partial_plan() {
         date: None,
     })
     .unwrap();
-    let tmp = tempfile::tempdir().unwrap();
-    let path = world_file(tmp.path(), "far.geojson", &world);
-    let out = tmp.path().join("plan");
-    let (code, err) = fleet(&path, &out, &[]);
-    assert_eq!(code, 4, "{err}");
-    // One warning for the sensor, saying both why and what the referee
-    // will make of it.
-    let about: Vec<&str> = err.lines().filter(|l| l.contains("one.move.short")).collect();
-    assert_eq!(about.len(), 1, "{err}");
-    assert!(about[0].contains("needs at least 151 moves"), "{err}");
-    assert!(about[0].contains("validate_fleet.py will call this plan incomplete"), "{err}");
-    let plan: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("plan.json")).unwrap()).unwrap();
-    assert_eq!(plan["unreachable"], serde_json::json!(["one.move.short"]));
-    assert_eq!(plan["sensors_read"].as_u64(), Some(1));
-    let r = ours(&world, &out);
-    assert!(r.legal() && !r.complete());
+    let r = assert_written_without(&world, "one.move.short", "needs at least 151 moves");
     assert_eq!(r.unproven, vec![1]);
-    if let Some((legal, complete, _)) = referee(&path, &out) {
-        assert!(legal && !complete, "the referee agrees: legal, and incomplete");
-    }
 }
 
 /// A sensor 74 + 73 moves from its depot in a straight line, behind a
@@ -393,13 +411,7 @@ fn a_sensor_one_move_out_of_reach_gives_a_written_partial_plan() {
 #[test]
 fn a_sensor_behind_a_wall_too_long_to_fly_round_is_set_aside_with_the_reason() {
     use aqmaps::geometry::{Area, Point, Polygon, Rect};
-    use aqmaps::world::{Depot, NoFlyZone, Reading, Rules, Sensor, WorldParts};
-    let sensor = |location: &str, x: f64, y: f64| Sensor {
-        location: location.into(),
-        position: Point::new(x, y),
-        battery: 50.0,
-        reading: Reading::Value(30.0),
-    };
+    use aqmaps::world::{Depot, NoFlyZone, Rules, WorldParts};
     let (x0, x1, y0, y1) = (0.0131, 0.0133, 0.006, 0.014);
     let wall = Polygon::new(&[
         Point::new(x0, y0),
@@ -409,7 +421,10 @@ fn a_sensor_behind_a_wall_too_long_to_fly_round_is_set_aside_with_the_reason() {
     ])
     .unwrap();
     let world = World::build(WorldParts {
-        sensors: vec![sensor("near.by.one", 0.003, 0.01), sensor("behind.the.wall", 0.0242, 0.01)],
+        sensors: vec![
+            sensor_at("near.by.one", 0.003, 0.01),
+            sensor_at("behind.the.wall", 0.0242, 0.01),
+        ],
         zones: vec![NoFlyZone { name: "wall".into(), polygon: wall }],
         area: Area::rect(Rect { min_x: 0.0, min_y: 0.0, max_x: 0.03, max_y: 0.02 }),
         rules: Rules::campus(),
@@ -418,25 +433,9 @@ fn a_sensor_behind_a_wall_too_long_to_fly_round_is_set_aside_with_the_reason() {
         date: None,
     })
     .unwrap();
-    let tmp = tempfile::tempdir().unwrap();
-    let path = world_file(tmp.path(), "wall.geojson", &world);
-    let out = tmp.path().join("plan");
-    let (code, err) = fleet(&path, &out, &[]);
-    assert_eq!(code, 4, "{err}");
-    let about: Vec<&str> = err.lines().filter(|l| l.contains("behind.the.wall")).collect();
-    assert_eq!(about.len(), 1, "{err}");
-    assert!(about[0].contains("every way round the no-fly zones"), "{err}");
-    assert!(about[0].contains("needs at least 151 moves"), "{err}");
-    assert!(about[0].contains("validate_fleet.py will call this plan incomplete"), "{err}");
-    let plan: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("plan.json")).unwrap()).unwrap();
-    assert_eq!(plan["unreachable"], serde_json::json!(["behind.the.wall"]));
-    assert_eq!(plan["sensors_read"].as_u64(), Some(1));
-    let r = ours(&world, &out);
-    assert!(r.legal() && !r.complete());
-    if let Some((legal, complete, _)) = referee(&path, &out) {
-        assert!(legal && !complete, "the referee agrees: legal, and incomplete");
-    }
+    let why =
+        "every way round the no-fly zones from a depot to it and back needs at least 151 moves";
+    assert_written_without(&world, "behind.the.wall", why);
 }
 
 fn cases() -> u32 {
