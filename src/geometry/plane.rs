@@ -92,8 +92,16 @@ pub fn segments_intersect(p1: Point, p2: Point, q1: Point, q2: Point) -> bool {
     use Orientation::*;
     let d1 = orient(q1, q2, p1);
     let d2 = orient(q1, q2, p2);
+    // Both ends strictly on one side of the other segment's line: no
+    // point in common, whatever the other two orientations say.
+    if d1 == d2 && d1 != Collinear {
+        return false;
+    }
     let d3 = orient(p1, p2, q1);
     let d4 = orient(p1, p2, q2);
+    if d3 == d4 && d3 != Collinear {
+        return false;
+    }
     let opposite = |a: Orientation, b: Orientation| {
         matches!((a, b), (Clockwise, CounterClockwise) | (CounterClockwise, Clockwise))
     };

@@ -130,6 +130,56 @@ fn segment_intersection_degenerate_cases() {
     assert!(segments_cross_properly(p(0.0, 0.0), p(2.0, 2.0), p(0.0, 2.0), p(2.0, 0.0)));
 }
 
+/// Every pair of segments between the points of a 4 × 4 grid (crossings,
+/// touches, shared ends, collinear overlaps and gaps, points) against the
+/// rule worked out in integers: the closed segments share a point exactly
+/// when the parameters of a common point exist in [0, 1].
+#[test]
+fn segment_intersection_agrees_with_integer_arithmetic_on_a_grid() {
+    let cross = |a: (i64, i64), b: (i64, i64), c: (i64, i64)| {
+        (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0)
+    };
+    let on = |a: (i64, i64), b: (i64, i64), c: (i64, i64)| {
+        cross(a, b, c) == 0
+            && a.0.min(b.0) <= c.0
+            && c.0 <= a.0.max(b.0)
+            && a.1.min(b.1) <= c.1
+            && c.1 <= a.1.max(b.1)
+    };
+    let meets = |p1, p2, q1, q2| {
+        let (d1, d2) = (cross(q1, q2, p1), cross(q1, q2, p2));
+        let (d3, d4) = (cross(p1, p2, q1), cross(p1, p2, q2));
+        (d1 * d2 < 0 && d3 * d4 < 0)
+            || on(q1, q2, p1)
+            || on(q1, q2, p2)
+            || on(p1, p2, q1)
+            || on(p1, p2, q2)
+    };
+    let grid: Vec<(i64, i64)> = (0..16).map(|k| (k % 4, k / 4)).collect();
+    let at = |c: (i64, i64)| p(c.0 as f64, c.1 as f64);
+    let (mut hits, mut misses) = (0, 0);
+    for &p1 in &grid {
+        for &p2 in &grid {
+            for &q1 in &grid {
+                for &q2 in &grid {
+                    let want = meets(p1, p2, q1, q2);
+                    assert_eq!(
+                        segments_intersect(at(p1), at(p2), at(q1), at(q2)),
+                        want,
+                        "{p1:?}-{p2:?} against {q1:?}-{q2:?}"
+                    );
+                    if want {
+                        hits += 1;
+                    } else {
+                        misses += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(hits > 10_000 && misses > 10_000, "{hits} hits, {misses} misses");
+}
+
 /// A star of `n` spikes around (`cx`, `cy`) at a latitude's size (big
 /// enough for the edge index), its radii drawn from `next`.
 fn star(n: usize, cx: f64, cy: f64, next: &mut impl FnMut() -> f64) -> Polygon {
