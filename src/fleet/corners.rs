@@ -105,7 +105,9 @@ pub fn bound_graph(world: &World) -> CornerGraph<'static> {
     let grid = PointGrid::new(pts);
     let adj = adjacency(pts, &grid, radius, |i, j| {
         let (p, q) = (pts[i], pts[j]);
-        corners.tangent(i, q) && corners.tangent(j, p) && clear_in(Kind::Bound, world, None, p, q)
+        let tangent = corners.tangent(i, q) && corners.tangent(j, p);
+        let clear = |a, b| tangent && clear_in(Kind::Bound, world, None, a, b);
+        (clear(p, q), clear(q, p))
     });
     CornerGraph::owned(pts, adj, RADIUS_MOVES)
 }
@@ -158,21 +160,46 @@ impl ConvexCorners {
 }
 
 /// For each of `pts` (indexed by `grid`), the others within `radius` that
-/// `joined(i, j)` accepts, with their distances, in parallel.
+/// `joined` accepts, with their distances, by index, in parallel.
+/// `joined(i, j)` for `i < j` says whether `j` joins `i`'s list and `i`
+/// joins `j`'s: each pair is visited once, from its lower index, and the
+/// caller shares between the two directions what is symmetric.
 fn adjacency(
     pts: &[Point],
     grid: &PointGrid,
     radius: f64,
-    joined: impl Fn(usize, usize) -> bool + Sync,
+    joined: impl Fn(usize, usize) -> (bool, bool) + Sync,
 ) -> Vec<Vec<(u32, f64)>> {
-    (0..pts.len())
+    let higher: Vec<Vec<(u32, bool, bool)>> = (0..pts.len())
         .into_par_iter()
         .map(|i| {
             grid.within(pts, pts[i], radius)
                 .into_iter()
-                .filter(|&j| j as usize != i && joined(i, j as usize))
-                .map(|j| (j, pts[i].dist(pts[j as usize])))
+                .filter(|&j| j as usize > i)
+                .filter_map(|j| {
+                    let (to, from) = joined(i, j as usize);
+                    (to || from).then_some((j, to, from))
+                })
                 .collect()
+        })
+        .collect();
+    let mut lists: Vec<Vec<u32>> = vec![Vec::new(); pts.len()];
+    for (i, js) in higher.iter().enumerate() {
+        for &(j, _, from) in js {
+            if from {
+                lists[j as usize].push(i as u32);
+            }
+        }
+    }
+    // The lower indices were entered in order and the higher ones follow:
+    // each list is by index, as `within` gives them.
+    lists
+        .par_iter_mut()
+        .zip(higher.into_par_iter())
+        .enumerate()
+        .map(|(i, (list, higher))| {
+            list.extend(higher.into_iter().filter(|h| h.1).map(|h| h.0));
+            list.iter().map(|&j| (j, pts[i].dist(pts[j as usize]))).collect()
         })
         .collect()
 }
@@ -192,7 +219,18 @@ impl<'w> Corners<'w> {
         let radius = RADIUS_MOVES * world.rules().move_length();
         let grid = PointGrid::new(&pts);
         let mut c = Corners { world, pts, grid, radius, adj: Vec::new(), open: Vec::new() };
-        c.adj = adjacency(&c.pts, &c.grid, radius, |i, j| c.clear(c.pts[i], c.pts[j]));
+        c.adj = adjacency(&c.pts, &c.grid, radius, |i, j| {
+            // The walls are the same both ways (exact predicates); the
+            // passage test's sums along the line round differently from
+            // each end, and on a passage at its threshold (44 corner pairs
+            // of Kotka 300) it answers differently, so it is asked both ways.
+            let (p, q) = (c.pts[i], c.pts[j]);
+            if !c.clear_of_walls(p, q) {
+                return (false, false);
+            }
+            let open = |a, b| !crate::plan::passage::narrow_passage(world, a, b);
+            (open(p, q), open(q, p))
+        });
         c.open = c.open_corners();
         c
     }
@@ -484,6 +522,38 @@ mod tests {
         ])
         .unwrap();
         NoFlyZone { name: "z".into(), polygon: p }
+    }
+
+    /// Each pair is visited once, and its two answers land in the two
+    /// lists: the lists are what asking every ordered pair gives, by index,
+    /// with the distances, for a rule that differs by direction.
+    #[test]
+    fn adjacency_visits_each_pair_once_and_fills_both_lists() {
+        let pts: Vec<Point> = (0..60)
+            .map(|k| Point::new((k * 37 % 60) as f64 * 0.1, (k * 11 % 13) as f64 * 0.2))
+            .collect();
+        let grid = PointGrid::new(&pts);
+        let radius = 0.9;
+        // i → j for i < j: to when (i + j) % 3 != 0, from when i · j is even.
+        let rule = |i: usize, j: usize| (!(i + j).is_multiple_of(3), (i * j).is_multiple_of(2));
+        let visits = std::sync::atomic::AtomicUsize::new(0);
+        let adj = adjacency(&pts, &grid, radius, |i, j| {
+            assert!(i < j);
+            visits.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            rule(i, j)
+        });
+        let mut pairs = 0;
+        for (i, list) in adj.iter().enumerate() {
+            let want: Vec<(u32, f64)> = (0..pts.len())
+                .filter(|&j| j != i && pts[i].dist(pts[j]) <= radius)
+                .filter(|&j| if i < j { rule(i, j).0 } else { rule(j, i).1 })
+                .map(|j| (j as u32, pts[i].dist(pts[j])))
+                .collect();
+            assert_eq!(list, &want, "corner {i}");
+            pairs += (0..i).filter(|&j| pts[i].dist(pts[j]) <= radius).count();
+        }
+        assert_eq!(visits.into_inner(), pairs);
+        assert!(pairs > 100, "{pairs} pairs within the radius");
     }
 
     #[test]
