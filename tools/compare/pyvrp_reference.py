@@ -9,7 +9,7 @@ Prints the total, the number of routes and each route's cost and length.
 
     cd ../.. && cargo run --release --example dump_costs -- WORLD.geojson est.json [relaxed]
     pip install pyvrp        # 0.14 or later (the Location API)
-    python3 tools/compare/pyvrp_reference.py est.json [--seconds 60] [--cap 150] [--seed 1]
+    python3 tools/compare/pyvrp_reference.py est.json [--seconds 60] [--cap 150] [--seed 1] [--routes R.json]
 
 Not part of the product and not run by CI. With the calibrated estimates
 it tells whether our router is behind on the very costs it routes on; with
@@ -43,6 +43,11 @@ def main():
     ap.add_argument("--seconds", type=float, default=60.0)
     ap.add_argument("--cap", type=float, default=150.0, help="moves per route")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument(
+        "--routes",
+        help="also write the routes as JSON: [{depot, seq}], sensor and depot"
+        " indices in the world file's order (for no_buildings_floor.py)",
+    )
     a = ap.parse_args()
     d = json.load(open(a.matrix))
     n, nd = d["n"], d["depots"]
@@ -83,6 +88,13 @@ def main():
     )
     for r in routes:
         print(f"  {r.distance() / 100:.2f} moves, {len(r)} sensors")
+    if a.routes:
+        out = [
+            {"depot": r.start_depot(), "seq": [served[v.idx] for v in r if v.is_client()]}
+            for r in routes
+        ]
+        with open(a.routes, "w") as f:
+            json.dump(out, f)
 
 
 if __name__ == "__main__":
