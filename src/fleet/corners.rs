@@ -194,12 +194,12 @@ fn adjacency(
     // The lower indices were entered in order and the higher ones follow:
     // each list is by index, as `within` gives them.
     lists
-        .par_iter_mut()
-        .zip(higher.into_par_iter())
+        .into_par_iter()
+        .zip(higher)
         .enumerate()
-        .map(|(i, (list, higher))| {
-            list.extend(higher.into_iter().filter(|h| h.1).map(|h| h.0));
-            list.iter().map(|&j| (j, pts[i].dist(pts[j as usize]))).collect()
+        .map(|(i, (lower, higher))| {
+            let higher = higher.into_iter().filter(|h| h.1).map(|h| h.0);
+            lower.into_iter().chain(higher).map(|j| (j, pts[i].dist(pts[j as usize]))).collect()
         })
         .collect()
 }
