@@ -18,9 +18,15 @@
 //! paths may graze corners and pass gaps of any width, so no legal flight
 //! of the order is shorter by more than that.
 //!
-//!     cargo run --release --bin buildings_floor -- WORLD.geojson PLAN_DIR [K]
-//!     cargo run --release --bin buildings_floor -- WORLD.geojson ROUTES.json
-//!     cargo run --release --bin buildings_floor -- WORLD.geojson --matrix OUT.json
+//!     cargo run --release --bin buildings_floor -- [--gap W] WORLD.geojson PLAN_DIR [K]
+//!     cargo run --release --bin buildings_floor -- [--gap W] WORLD.geojson ROUTES.json [K]
+//!     cargo run --release --bin buildings_floor -- [--gap W] WORLD.geojson --matrix OUT.json
+//!
+//! K prints route K leg by leg (with a plan directory, against the moves
+//! its sortie file flew between reads). `--gap W` closes every gap between
+//! two zones narrower than W moves (a segment from a corner of one zone to
+//! the nearest point of another's edge, which no path may cross): then an
+//! estimate, not a floor, as a move can pass a pinch of any width.
 //!
 //! `--matrix` writes the relaxed leg costs of the fleet issue's reference
 //! on these shortest paths, for `pyvrp_reference.py`: a leg between two
@@ -43,14 +49,27 @@ struct Obstacles {
     zones: Vec<([f64; 4], usize, usize)>,
     corners: Vec<Point>,
     dist: Vec<f64>,
+    /// `--gap W`: segments across every gap between two zones narrower
+    /// than W (from a corner of one to the nearest point of an edge of the
+    /// other), which a path may not cross: the gap is closed.
+    rungs: Vec<(Point, Point)>,
 }
 
 fn len(a: Point, b: Point) -> f64 {
     ((a.x - b.x).powi(2) + (a.y - b.y).powi(2)).sqrt()
 }
 
+/// The point of segment `p → q` nearest `v`.
+fn nearest_on(v: Point, p: Point, q: Point) -> Point {
+    let (dx, dy) = (q.x - p.x, q.y - p.y);
+    let l2 = dx * dx + dy * dy;
+    let t =
+        if l2 == 0.0 { 0.0 } else { (((v.x - p.x) * dx + (v.y - p.y) * dy) / l2).clamp(0.0, 1.0) };
+    Point { x: p.x + t * dx, y: p.y + t * dy }
+}
+
 impl Obstacles {
-    fn new(world: &World) -> Obstacles {
+    fn new(world: &World, gap: f64) -> Obstacles {
         let mut edges = Vec::new();
         let mut zones = Vec::new();
         let mut corners = Vec::new();
@@ -86,7 +105,30 @@ impl Obstacles {
             world.area().contains_strictly(p)
                 && world.zones().iter().all(|z| !z.polygon.contains_strictly(p))
         });
-        let mut obstacles = Obstacles { edges, zones, corners, dist: Vec::new() };
+        let mut rungs = Vec::new();
+        if gap > 0.0 {
+            for (za, &(ba, la, ha)) in zones.iter().enumerate() {
+                for (zb, &(bb, lb, hb)) in zones.iter().enumerate() {
+                    let apart = bb[0] > ba[2] + gap
+                        || ba[0] > bb[2] + gap
+                        || bb[1] > ba[3] + gap
+                        || ba[1] > bb[3] + gap;
+                    if za == zb || apart {
+                        continue;
+                    }
+                    for &(v, _) in &edges[la..ha] {
+                        for &(p, q) in &edges[lb..hb] {
+                            let near = nearest_on(v, p, q);
+                            let d = len(v, near);
+                            if d > 0.0 && d < gap {
+                                rungs.push((v, near));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let mut obstacles = Obstacles { edges, zones, corners, dist: Vec::new(), rungs };
         let n = obstacles.corners.len();
         let mut dist = vec![f64::INFINITY; n * n];
         for i in 0..n {
@@ -138,7 +180,13 @@ impl Obstacles {
                 return false;
             }
         }
-        true
+        !self.rungs.iter().any(|&(p, q)| {
+            p.x.max(q.x) >= x0
+                && p.x.min(q.x) <= x1
+                && p.y.max(q.y) >= y0
+                && p.y.min(q.y) <= y1
+                && segments_cross_properly(a, b, p, q)
+        })
     }
 }
 
@@ -338,14 +386,20 @@ fn write_matrix(world: &World, obs: &Obstacles, out: &str) {
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    // `--gap W`: gaps between zones narrower than W moves closed.
+    let mut gap_moves = 0.0;
+    if let Some(k) = args.iter().position(|a| a == "--gap") {
+        gap_moves = args.get(k + 1).and_then(|w| w.parse().ok()).expect("--gap W (moves)");
+        args.drain(k..k + 2);
+    }
     let (Some(world_path), Some(arg)) = (args.first(), args.get(1)) else {
         eprintln!("usage: buildings_floor WORLD.geojson (PLAN_DIR | ROUTES.json)");
         std::process::exit(2);
     };
     let world = aqmaps::source::load_world_file(std::path::Path::new(world_path)).expect("a world");
     if arg == "--matrix" {
-        let obs = Obstacles::new(&world);
+        let obs = Obstacles::new(&world, gap_moves * world.rules().move_length());
         write_matrix(&world, &obs, args.get(2).expect("--matrix OUT.json"));
         return;
     }
@@ -385,9 +439,10 @@ fn main() {
     };
     let legs_of: Option<usize> = args.get(2).and_then(|s| s.parse().ok());
     let t = std::time::Instant::now();
-    let obs = Obstacles::new(&world);
+    let obs = Obstacles::new(&world, gap_moves * mv);
     eprintln!(
-        "{} corners, {} edges, {:.1} s",
+        "{} rungs, {} corners, {} edges, {:.1} s",
+        obs.rungs.len(),
         obs.corners.len(),
         obs.edges.len(),
         t.elapsed().as_secs_f64()
@@ -401,18 +456,20 @@ fn main() {
         let ends = shortest(&world, &obs, depot, &disks);
         let moves = ends.last().copied().unwrap_or(0.0) / mv;
         if legs_of == Some(k + 1) {
-            let flown = flown_legs(&format!("{arg}/sortie-{}.txt", k + 1));
+            let flown = flown.map(|_| flown_legs(&format!("{arg}/sortie-{}.txt", k + 1)));
             let mut before = 0.0;
             for (i, end) in ends.iter().enumerate() {
                 let name = seq.get(i).map_or("(home)", |&s| &world.sensors()[s].location);
                 let need = (end - before) / mv;
                 before = *end;
-                let got = flown.get(i).copied().unwrap_or(0);
-                println!(
-                    "  leg {:>2} to {name:<8} needs {need:5.1}, flown {got:>3} ({:+.1})",
-                    i + 1,
-                    got as f64 - need
-                );
+                let got = match &flown {
+                    Some(legs) => {
+                        let got = legs.get(i).copied().unwrap_or(0);
+                        format!(", flown {got:>3} ({:+.1})", got as f64 - need)
+                    }
+                    None => String::new(),
+                };
+                println!("  leg {:>2} to {name:<8} needs {need:5.1}{got}", i + 1);
             }
         }
         total += moves;
