@@ -385,6 +385,10 @@ fn write_matrix(world: &World, obs: &Obstacles, out: &str) {
     std::fs::write(out, json.to_string()).expect("write the matrix");
 }
 
+/// A route to measure: its depot's index, its sensors' indices in read
+/// order, and, from a plan directory, the moves flown and the sortie file.
+type Measured = (usize, Vec<usize>, Option<(u64, String)>);
+
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     // `--gap W`: gaps between zones narrower than W moves closed.
@@ -394,7 +398,10 @@ fn main() {
         args.drain(k..k + 2);
     }
     let (Some(world_path), Some(arg)) = (args.first(), args.get(1)) else {
-        eprintln!("usage: buildings_floor WORLD.geojson (PLAN_DIR | ROUTES.json)");
+        eprintln!(
+            "usage: buildings_floor [--gap W] WORLD.geojson (PLAN_DIR | ROUTES.json) [K]\n       \
+             buildings_floor [--gap W] WORLD.geojson --matrix OUT.json"
+        );
         std::process::exit(2);
     };
     let world = aqmaps::source::load_world_file(std::path::Path::new(world_path)).expect("a world");
@@ -405,8 +412,7 @@ fn main() {
     }
     let rules = world.rules();
     let (read, ret, mv) = (rules.read_range(), rules.return_range(), rules.move_length());
-    // (depot index, sensor indices in order, moves flown)
-    let routes: Vec<(usize, Vec<usize>, Option<u64>)> = if arg.ends_with(".json") {
+    let routes: Vec<Measured> = if arg.ends_with(".json") {
         let json: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(arg).expect("a routes file"))
                 .expect("routes JSON");
@@ -433,7 +439,8 @@ fn main() {
             .map(|s| {
                 let seq = s["sensors"].as_array().expect("sensors");
                 let seq = seq.iter().map(|x| find_sensor(x.as_str().expect("name"))).collect();
-                (find_depot(s["depot"].as_str().expect("depot")), seq, s["moves"].as_u64())
+                let flown = s["moves"].as_u64().zip(s["file"].as_str().map(String::from));
+                (find_depot(s["depot"].as_str().expect("depot")), seq, flown)
             })
             .collect()
     };
@@ -456,7 +463,7 @@ fn main() {
         let ends = shortest(&world, &obs, depot, &disks);
         let moves = ends.last().copied().unwrap_or(0.0) / mv;
         if legs_of == Some(k + 1) {
-            let flown = flown.map(|_| flown_legs(&format!("{arg}/sortie-{}.txt", k + 1)));
+            let flown = flown.as_ref().map(|(_, file)| flown_legs(&format!("{arg}/{file}")));
             let mut before = 0.0;
             for (i, end) in ends.iter().enumerate() {
                 let name = seq.get(i).map_or("(home)", |&s| &world.sensors()[s].location);
@@ -474,7 +481,7 @@ fn main() {
         }
         total += moves;
         let got = match flown {
-            Some(f) => {
+            Some((f, _)) => {
                 flown_total += f;
                 format!(", flown {f} ({:.3} x)", *f as f64 / moves)
             }
