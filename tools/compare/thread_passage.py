@@ -7,8 +7,8 @@ narrower than the zig-zag between the two headings nearest their
 direction needs, with a fifth to spare; a short passage can need less. This
 search tells, for one passage, whether some sequence of legal moves flies
 it: start points on a grid over the start box (step `--step`, in moves),
-every heading of the rules (10°), moves that touch no zone and stay in the
-search box, a goal box to end in. A way it prints can be checked by the
+every heading of the rules (10°), moves that touch no zone nor the area's
+boundary and stay in the search box, a goal box to end in. A way it prints can be checked by the
 referee (write it as a sortie out and back, the return by the reversed
 headings). Standard library only; not part of the product, not run by CI.
 
@@ -27,7 +27,7 @@ finds from (24.945, 60.16985) the headings 0, 300, 280, 280, 270, 280, 280,
 270, 270 (seconds; with every heading allowed, 5 minutes for 10 start
 points), which `validate_fleet.py` passes as a sortie out and back. Not
 finding a way proves nothing: the search merges positions a thousandth of
-a move apart and stops at the depth.
+a move apart (the first visit wins) and stops at the depth.
 """
 
 import argparse
@@ -102,7 +102,10 @@ def main():
     b = a.box or (min(s[0], g[0]) - 3 * L, min(s[1], g[1]) - 3 * L,
                   max(s[2], g[2]) + 3 * L, max(s[3], g[3]) + 3 * L)
     rings = []
+    area = None
     for f in world["features"]:
+        if f.get("properties", {}).get("kind") == "area":
+            area = f["geometry"]["coordinates"][0]
         if f.get("properties", {}).get("kind") != "no-fly":
             continue
         geom = f["geometry"]
@@ -111,10 +114,14 @@ def main():
                 if any(b[0] - L <= p[0] <= b[2] + L and b[1] - L <= p[1] <= b[3] + L for p in ring):
                     rings.append(ring)
     edges = [(r[i], r[i + 1]) for r in rings for i in range(len(r) - 1)]
+    if area is None:
+        sys.exit("thread_passage.py: the world has no area")
+    # Touching the area's boundary is leaving it.
+    edges += [(area[i], area[i + 1]) for i in range(len(area) - 1)]
     steps = [(h, L * math.cos(math.radians(h)), L * math.sin(math.radians(h))) for h in a.headings]
 
     def free(p):
-        return not any(inside(p, r) for r in rings)
+        return inside(p, area) and not any(inside(p, r) for r in rings)
 
     def legal(p, q):
         return free(q) and not any(meet(p, q, e0, e1) for e0, e1 in edges)
