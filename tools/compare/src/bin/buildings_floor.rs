@@ -45,7 +45,10 @@ use aqmaps::world::World;
 /// shortest paths round the zones.
 struct Obstacles {
     edges: Vec<(Point, Point)>,
-    /// Per zone: its bounding box and its edges' range in `edges`.
+    /// Per zone: its bounding box and its edges' range in `edges`. A flat
+    /// scan of them is quicker here than the world's zone index
+    /// (`World::zones_near` allocates a list per segment): nine runs on
+    /// helsinki-120, Helsinki 300 and a campus day took 207 s through it.
     zones: Vec<([f64; 4], usize, usize)>,
     corners: Vec<Point>,
     dist: Vec<f64>,
@@ -53,10 +56,6 @@ struct Obstacles {
     /// than W (from a corner of one to the nearest point of an edge of the
     /// other), which a path may not cross: the gap is closed.
     rungs: Vec<(Point, Point)>,
-}
-
-fn len(a: Point, b: Point) -> f64 {
-    ((a.x - b.x).powi(2) + (a.y - b.y).powi(2)).sqrt()
 }
 
 /// The point of segment `p → q` nearest `v`.
@@ -119,7 +118,7 @@ impl Obstacles {
                     for &(v, _) in &edges[la..ha] {
                         for &(p, q) in &edges[lb..hb] {
                             let near = nearest_on(v, p, q);
-                            let d = len(v, near);
+                            let d = v.dist(near);
                             if d > 0.0 && d < gap {
                                 rungs.push((v, near));
                             }
@@ -136,8 +135,8 @@ impl Obstacles {
             for j in i + 1..n {
                 let (a, b) = (obstacles.corners[i], obstacles.corners[j]);
                 if obstacles.clear(world, a, b) {
-                    dist[i * n + j] = len(a, b);
-                    dist[j * n + i] = len(a, b);
+                    dist[i * n + j] = a.dist(b);
+                    dist[j * n + i] = a.dist(b);
                 }
             }
         }
@@ -199,10 +198,7 @@ fn samples(world: &World, c: Point, r: f64) -> Vec<Point> {
             out.push(Point { x: c.x + r * ring * t.cos(), y: c.y + r * ring * t.sin() });
         }
     }
-    out.retain(|&p| {
-        world.area().contains_strictly(p)
-            && world.zones().iter().all(|z| !z.polygon.contains_closed(p))
-    });
+    out.retain(|&p| world.position_is_free(p));
     out
 }
 
@@ -221,7 +217,7 @@ fn shortest(world: &World, obs: &Obstacles, depot: Point, disks: &[(Point, f64)]
         let mut h = vec![(f64::INFINITY, 0); n];
         for (i, (p, &f)) in layer.iter().zip(&cost).enumerate() {
             for (a, &ca) in obs.corners.iter().enumerate() {
-                let d = f + len(*p, ca);
+                let d = f + p.dist(ca);
                 if d < h[a].0 && obs.clear(world, *p, ca) {
                     h[a] = (d, i);
                 }
@@ -243,13 +239,13 @@ fn shortest(world: &World, obs: &Obstacles, depot: Point, disks: &[(Point, f64)]
         let mut pred = vec![0; next.len()];
         for ((q, best), from) in next.iter().zip(next_cost.iter_mut()).zip(pred.iter_mut()) {
             for (i, (p, &f)) in layer.iter().zip(&cost).enumerate() {
-                let d = f + len(*p, *q);
+                let d = f + p.dist(*q);
                 if d < *best && obs.clear(world, *p, *q) {
                     (*best, *from) = (d, i);
                 }
             }
             for (b, &cb) in obs.corners.iter().enumerate() {
-                let d = g[b].0 + len(cb, *q);
+                let d = g[b].0 + cb.dist(*q);
                 if d < *best && obs.clear(world, cb, *q) {
                     (*best, *from) = (d, g[b].1);
                 }
@@ -297,7 +293,7 @@ fn all_pairs(world: &World, obs: &Obstacles, points: &[Point]) -> Vec<Vec<f64>> 
             let mut d = vec![f64::INFINITY; n];
             for (a, &ca) in obs.corners.iter().enumerate() {
                 if obs.clear(world, p, ca) {
-                    let pa = len(p, ca);
+                    let pa = p.dist(ca);
                     for (db, &ab) in d.iter_mut().zip(&obs.dist[a * n..(a + 1) * n]) {
                         if pa + ab < *db {
                             *db = pa + ab;
@@ -323,11 +319,11 @@ fn all_pairs(world: &World, obs: &Obstacles, points: &[Point]) -> Vec<Vec<f64>> 
                     if i == j {
                         0.0
                     } else if obs.clear(world, p, q) {
-                        len(p, q)
+                        p.dist(q)
                     } else {
                         seen[j]
                             .iter()
-                            .map(|&b| to_corners[i][b] + len(obs.corners[b], q))
+                            .map(|&b| to_corners[i][b] + obs.corners[b].dist(q))
                             .fold(f64::INFINITY, f64::min)
                     }
                 })
@@ -353,9 +349,9 @@ fn write_matrix(world: &World, obs: &Obstacles, out: &str) {
             let c = s.position;
             let spot = samples(world, c, r)
                 .into_iter()
-                .min_by(|a, b| len(*a, c).total_cmp(&len(*b, c)))
+                .min_by(|a, b| a.dist(c).total_cmp(&b.dist(c)))
                 .unwrap_or(c);
-            slack[i] = len(spot, c);
+            slack[i] = spot.dist(c);
             spot
         })
         .collect();
@@ -428,8 +424,7 @@ fn main() {
     } else {
         let text = std::fs::read_to_string(format!("{arg}/plan.json")).expect("plan.json");
         let plan: serde_json::Value = serde_json::from_str(&text).expect("plan JSON");
-        let find_sensor =
-            |name: &str| world.sensors().iter().position(|s| s.location == name).expect("a sensor");
+        let find_sensor = |name: &str| world.sensor_index(name).expect("a sensor");
         let find_depot =
             |name: &str| world.depots().iter().position(|d| d.name == name).expect("a depot");
         plan["sorties"]
